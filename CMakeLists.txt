@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.20)
+project(grainlab VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# -ffp-contract=off: no fused multiply-add contraction, so results do not depend on
+# which code path the compiler vectorises (bit-identical runs across thread counts).
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(OpenMP REQUIRED)
+
+add_library(grainlab_core
+  src/geometry/neighbor_list.cpp
+  src/contact/pair_forces.cpp
+  src/walls/walls.cpp
+  src/walls/wall_forces.cpp
+  src/integrate/leapfrog.cpp
+  src/integrate/time_step.cpp
+  src/engine/simulation.cpp
+  src/io/scene_loader.cpp
+  src/io/toml_reader.cpp
+  src/io/run_output.cpp
+)
+target_include_directories(grainlab_core PUBLIC src)
+target_compile_definitions(grainlab_core PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}")
+target_link_libraries(grainlab_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt
+  nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+
+add_executable(grainlab src/cli/main.cpp)
+target_link_libraries(grainlab PRIVATE grainlab_core CLI11::CLI11)
+
+option(GRAINLAB_TESTS "Build the tests" ON)
+if(GRAINLAB_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB_RECURSE GRAINLAB_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
+  add_executable(grainlab_tests ${GRAINLAB_TEST_SOURCES})
+  target_link_libraries(grainlab_tests PRIVATE grainlab_core GTest::gtest GTest::gtest_main)
+  target_include_directories(grainlab_tests PRIVATE tests)
+  target_compile_definitions(grainlab_tests PRIVATE
+    GRAINLAB_BINARY="$<TARGET_FILE:grainlab>"
+    GRAINLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(grainlab_tests grainlab)
+  include(GoogleTest)
+  gtest_discover_tests(grainlab_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Installs everything grainlab needs to build, test and draw figures, from Debian 12 packages.
+# Usage (as root): bash scripts/install-deps.sh
+set -euo pipefail
+if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; else SUDO=; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends \
+  build-essential cmake pkg-config \
+  libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev \
+  libgtest-dev libgmock-dev libbenchmark-dev \
+  python3 python3-matplotlib python3-numpy >/dev/null
+echo "grainlab: dependencies installed"

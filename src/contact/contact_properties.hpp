@@ -1,0 +1,78 @@
+#pragma once
+// Effective elastic properties of a contact between two materials, precomputed once per
+// material pair (and per material for wall contacts). Sources in physics.md §1.2–§1.3.
+#include <cmath>
+#include <vector>
+
+#include "engine/state.hpp"
+
+namespace grainlab {
+
+enum class ContactLaw { hertz_mindlin, linear_spring };
+
+// How a wall enters a particle–wall contact (physics.md §1.3):
+//  elastic_half_space: the wall is an elastic half-space of its own material, R* = R_particle
+//                      (PFC 5 `hertz` and LAMMPS walls; with the wall of the particle's
+//                      material this is PFC 5 exactly). Default.
+//  rigid:              the wall does not deform: 1/E* = (1-nu^2)/E_particle only.
+//  mirror_sphere:      YADE's Ip2_FrictMat_FrictMat_MindlinPhys / PFC 4: the wall acts like a
+//                      mirror image of the particle, R* = R_particle / 2, elastic half-space moduli.
+enum class WallConvention { elastic_half_space, rigid, mirror_sphere };
+
+struct ContactProperties {
+  double effective_youngs = 0.0;  // E*, Pa: 1/E* = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j
+  double effective_shear = 0.0;   // G*, Pa: 1/G* = (2-nu_i)/G_i + (2-nu_j)/G_j  (LAMMPS mix_stiffnessG)
+  double friction = 0.0;          // mu = min(mu_i, mu_j) (YADE: tan(min(phi_a, phi_b)))
+  double damping_beta = 0.0;      // ln(e)/sqrt(ln(e)^2 + pi^2) (Tsuji et al. 1992); 0 = no dashpot
+  double normal_stiffness = 0.0;  // linear law: series springs k_i k_j/(k_i+k_j)... see make_*()
+  double tangential_stiffness = 0.0;
+  double radius_factor = 1.0;     // wall contacts: R* = radius_factor * R_particle
+};
+
+inline double restitution_beta(double restitution) {
+  if (restitution >= 1.0) return 0.0;
+  const double log_e = std::log(restitution);
+  return log_e / std::sqrt(log_e * log_e + M_PI * M_PI);  // Tsuji et al. (1992), < 0
+}
+
+// Particle–particle contact of materials a and b.
+inline ContactProperties make_pair_properties(const Material& a, const Material& b) {
+  ContactProperties c;
+  c.effective_youngs = 1.0 / ((1 - a.poisson_ratio * a.poisson_ratio) / a.youngs_modulus() +
+                              (1 - b.poisson_ratio * b.poisson_ratio) / b.youngs_modulus());
+  c.effective_shear = 1.0 / ((2 - a.poisson_ratio) / a.shear_modulus + (2 - b.poisson_ratio) / b.shear_modulus);
+  c.friction = std::min(a.friction, b.friction);
+  c.damping_beta = restitution_beta(std::min(a.restitution, b.restitution));
+  // Linear law: two springs in series (PFC linear model with per-body stiffnesses).
+  auto series = [](double ka, double kb) { return (ka > 0 && kb > 0) ? ka * kb / (ka + kb) : 0.0; };
+  c.normal_stiffness = series(a.normal_stiffness, b.normal_stiffness);
+  c.tangential_stiffness = series(a.tangential_stiffness, b.tangential_stiffness);
+  return c;
+}
+
+// Particle (material p) against a wall (material w).
+inline ContactProperties make_wall_properties(const Material& p, const Material& w, WallConvention convention) {
+  ContactProperties c = make_pair_properties(p, w);
+  if (convention == WallConvention::rigid) {
+    c.effective_youngs = p.youngs_modulus() / (1 - p.poisson_ratio * p.poisson_ratio);
+    c.effective_shear = p.shear_modulus / (2 - p.poisson_ratio);
+  }
+  c.radius_factor = (convention == WallConvention::mirror_sphere) ? 0.5 : 1.0;
+  // Linear law: the wall's own stiffness in series with the particle's (PFC linear model).
+  return c;
+}
+
+// Dense table: index = a * n + b.
+struct ContactPropertyTable {
+  std::size_t material_count = 0;
+  std::vector<ContactProperties> pair;
+  const ContactProperties& operator()(std::size_t a, std::size_t b) const { return pair[a * material_count + b]; }
+  void build(const std::vector<Material>& materials) {
+    material_count = materials.size();
+    pair.resize(material_count * material_count);
+    for (std::size_t a = 0; a < material_count; ++a)
+      for (std::size_t b = 0; b < material_count; ++b) pair[a * material_count + b] = make_pair_properties(materials[a], materials[b]);
+  }
+};
+
+}  // namespace grainlab

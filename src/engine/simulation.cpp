@@ -1,0 +1,145 @@
+#include "engine/simulation.hpp"
+
+#include <omp.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "contact/hertz_mindlin.hpp"
+#include "contact/pair_forces.hpp"
+#include "integrate/leapfrog.hpp"
+#include "walls/wall_forces.hpp"
+
+namespace grainlab {
+
+void Particles::add(const Vec3& x, double r, const Vec3& v, const Vec3& w, std::uint16_t mat, double density,
+                    const Vec3& f_applied, std::uint8_t blocked_dofs) {
+  const double m = density * (4.0 / 3.0) * M_PI * r * r * r;
+  position.push_back(x);
+  velocity.push_back(v);
+  angular_velocity.push_back(w);
+  force.push_back({});
+  torque.push_back({});
+  applied_force.push_back(f_applied);
+  radius.push_back(r);
+  mass.push_back(m);
+  inertia.push_back(0.4 * m * r * r);  // solid sphere, I = 2/5 m R^2
+  material.push_back(mat);
+  blocked.push_back(blocked_dofs);
+}
+
+void Particles::resize(std::size_t n) {
+  position.resize(n); velocity.resize(n); angular_velocity.resize(n); force.resize(n); torque.resize(n);
+  applied_force.resize(n); radius.resize(n); mass.resize(n); inertia.resize(n); material.resize(n); blocked.resize(n);
+}
+
+void PairContactResults::resize(std::size_t n) {
+  force_on_j.resize(n); torque_i.resize(n); torque_j.resize(n); overlap.resize(n);
+  normal_force.resize(n); normal_stiffness.resize(n); touching.resize(n);
+}
+
+void Simulation::initialize() {
+  if (settings.threads > 0) omp_set_num_threads(settings.threads);
+  pair_table_.build(materials);
+  wall_table_.resize(walls.size() * materials.size());
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    for (std::size_t m = 0; m < materials.size(); ++m)
+      wall_table_[w * materials.size() + m] =
+          make_wall_properties(materials[m], materials[walls[w].material], settings.wall_convention);
+  rebuild_neighbors();
+  // Nothing has moved yet: no tangential increment at t = 0.
+  const double dt = settings.time_step;
+  settings.time_step = 0.0;
+  compute_forces();
+  settings.time_step = dt;
+  initialized_ = true;
+}
+
+void Simulation::rebuild_neighbors() {
+  neighbors.build(particles.position, particles.radius, settings.skin);
+  for (Wall& w : walls) {
+    w.candidates.assign(find_wall_candidates(w, particles, settings.skin));
+    w.travel_since_build = 0.0;
+  }
+}
+
+void Simulation::compute_pair_forces() {
+  grainlab::compute_pair_forces(particles, pair_table_, settings.contact_law, settings.time_step, neighbors, pair_results);
+  gather_pair_forces(neighbors, pair_results, particles);
+}
+
+void Simulation::compute_wall_forces() {
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    grainlab::compute_wall_forces(walls[w], &wall_table_[w * materials.size()], materials.size(),
+                                  settings.contact_law, settings.time_step, particles);
+}
+
+void Simulation::compute_forces() {
+  compute_pair_forces();
+  compute_wall_forces();
+  for (std::size_t i = 0; i < particles.size(); ++i) particles.force[i] += particles.applied_force[i];
+}
+
+void Simulation::integrate() {
+  integrate_leapfrog(particles, settings.time_step, settings.local_damping, settings.gravity);
+}
+
+// One step, t -> t + dt. On entry the forces F(t) of the configuration x(t) are known (from
+// initialize() or the previous step); velocities are v(t - dt/2).
+void Simulation::advance() {
+  if (!initialized_) throw std::logic_error("Simulation::advance before initialize");
+  integrate();                                              // v(t+dt/2), x(t+dt)
+  for (Wall& w : walls) w.move(settings.time_step);         // prescribed / servo-set wall motion
+  bool rebuild = neighbors.needs_rebuild(particles.position);
+  for (const Wall& w : walls) rebuild = rebuild || w.travel_since_build > 0.5 * settings.skin;
+  if (rebuild) rebuild_neighbors();                         // neighbour search
+  compute_forces();                                         // F(t+dt): contacts, walls, applied loads
+  time += settings.time_step;
+  ++step;
+}
+
+double Simulation::kinetic_energy() const {
+  // On-step velocity v(t) ~ v(t - dt/2) + dt/2 F(t)/m (undamped estimate).
+  double e = 0.0;
+  const double h = 0.5 * settings.time_step;
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    Vec3 v = particles.velocity[i], w = particles.angular_velocity[i];
+    for (int k = 0; k < 3; ++k) {
+      if (!(particles.blocked[i] & (kBlockX << k))) v[k] += h * (particles.force[i][k] / particles.mass[i] + settings.gravity[k]);
+      if (!(particles.blocked[i] & (kBlockSpinX << k))) w[k] += h * particles.torque[i][k] / particles.inertia[i];
+    }
+    e += 0.5 * particles.mass[i] * norm2(v) + 0.5 * particles.inertia[i] * norm2(w);
+  }
+  return e;
+}
+
+double Simulation::elastic_energy() const {
+  double e = 0.0;
+  const bool hertz = settings.contact_law == ContactLaw::hertz_mindlin;
+  auto energy = [&](const ContactProperties& c, double r, double overlap) {
+    return hertz ? HertzMindlin::normal_energy(c, r, overlap) : LinearSpring::normal_energy(c, r, overlap);
+  };
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    for (std::uint32_t k = neighbors.row_start[i]; k < neighbors.row_start[i + 1]; ++k) {
+      if (!pair_results.touching[k]) continue;
+      const std::uint32_t j = neighbors.partner[k];
+      const double r = particles.radius[i] * particles.radius[j] / (particles.radius[i] + particles.radius[j]);
+      e += energy(pair_table_(particles.material[i], particles.material[j]), r, pair_results.overlap[k]);
+    }
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    for (std::size_t c = 0; c < walls[w].candidates.particle.size(); ++c) {
+      if (walls[w].contact_overlap[c] <= 0) continue;
+      const std::uint32_t i = walls[w].candidates.particle[c];
+      const ContactProperties& cp = wall_properties(particles.material[i], w);
+      e += energy(cp, cp.radius_factor * particles.radius[i], walls[w].contact_overlap[c]);
+    }
+  return e;
+}
+
+std::size_t Simulation::contact_count() const {
+  std::size_t n = 0;
+  for (auto t : pair_results.touching) n += t;
+  return n;
+}
+
+}  // namespace grainlab

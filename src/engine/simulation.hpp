@@ -1,0 +1,79 @@
+#pragma once
+// The DEM model and its step loop (physics.md §10):
+//   neighbour search -> contact forces -> wall forces -> applied loads -> integration with
+//   local damping -> wall motion.
+// Boundary control (servo walls, stress paths) acts between steps by setting wall velocities.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "contact/contact_properties.hpp"
+#include "engine/state.hpp"
+#include "geometry/neighbor_list.hpp"
+#include "walls/walls.hpp"
+
+namespace grainlab {
+
+struct Settings {
+  double time_step = 0.0;            // s
+  double local_damping = 0.0;        // Cundall/PFC local damping coefficient alpha, [0, 1)
+  Vec3 gravity{0, 0, 0};             // m/s^2
+  double skin = 0.0;                 // m, Verlet skin; 0 = rebuild whenever anything moves
+  ContactLaw contact_law = ContactLaw::hertz_mindlin;
+  WallConvention wall_convention = WallConvention::elastic_half_space;
+  int threads = 0;                   // 0 = OpenMP default
+};
+
+// Per-pair results of the last force evaluation, aligned with NeighborList::partner.
+struct PairContactResults {
+  std::vector<Vec3> force_on_j;  // N (force on i is the negative)
+  std::vector<Vec3> torque_i;    // N m
+  std::vector<Vec3> torque_j;    // N m
+  std::vector<double> overlap;   // m, > 0 only for touching pairs
+  std::vector<double> normal_force;       // N
+  std::vector<double> normal_stiffness;   // N/m
+  std::vector<std::uint8_t> touching;
+  void resize(std::size_t n);
+};
+
+class Simulation {
+ public:
+  std::vector<Material> materials;
+  Particles particles;
+  std::vector<Wall> walls;
+  Settings settings;
+  double time = 0.0;        // s
+  std::uint64_t step = 0;
+
+  NeighborList neighbors;
+  PairContactResults pair_results;
+
+  // Call after the model is set up or its materials/settings change.
+  void initialize();
+  // One explicit time step.
+  void advance();
+  // Forces at the current configuration (the first half of a step); exposed for measurements.
+  void compute_forces();
+
+  // Diagnostics.
+  double kinetic_energy() const;        // J, translational + rotational, on-step velocity estimate
+  double elastic_energy() const;        // J, normal springs of grain and wall contacts
+  std::size_t contact_count() const;    // touching particle pairs
+  const ContactPropertyTable& pair_properties() const { return pair_table_; }
+  const ContactProperties& wall_properties(std::size_t particle_material, std::size_t wall_index) const {
+    return wall_table_[wall_index * materials.size() + particle_material];
+  }
+
+ private:
+  void rebuild_neighbors();
+  void compute_pair_forces();
+  void compute_wall_forces();
+  void integrate();
+  bool initialized_ = false;
+  ContactPropertyTable pair_table_;
+  std::vector<ContactProperties> wall_table_;  // [wall][particle material]
+  std::vector<Vec3> acceleration_;             // last on-step accelerations, for the energy estimate
+  std::vector<Vec3> angular_acceleration_;
+};
+
+}  // namespace grainlab

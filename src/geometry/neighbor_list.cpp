@@ -1,0 +1,142 @@
+#include "geometry/neighbor_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace grainlab {
+
+void NeighborList::build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance) {
+  const std::size_t n = position.size();
+  skin = skin_distance;
+  std::vector<std::uint32_t> new_row_start(n + 1, 0);
+  std::vector<std::uint32_t> new_partner;
+  new_partner.reserve(partner.size() + n);
+
+  if (n > 0) {
+    // Grid over the bounding box; cell edge >= the largest interaction range 2 R_max + skin.
+    Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
+    Vec3 hi = -lo;
+    double r_max = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], position[i][k]);
+        hi[k] = std::max(hi[k], position[i][k]);
+      }
+      r_max = std::max(r_max, radius[i]);
+    }
+    const double range = 2.0 * r_max + skin;
+    int cells[3];
+    double cell_size[3];
+    std::size_t total = 1;
+    for (int k = 0; k < 3; ++k) {
+      const double extent = hi[k] - lo[k];
+      cells[k] = std::max(1, static_cast<int>(std::floor(extent / range)));
+      cells[k] = std::min(cells[k], 1 << 10);
+      cell_size[k] = extent > 0 ? extent / cells[k] : 1.0;
+      total *= static_cast<std::size_t>(cells[k]);
+    }
+    while (total > 4 * n + 64) {  // guard memory for very sparse clouds
+      for (int k = 0; k < 3; ++k) {
+        cells[k] = std::max(1, cells[k] / 2);
+        cell_size[k] = (hi[k] - lo[k]) > 0 ? (hi[k] - lo[k]) / cells[k] : 1.0;
+      }
+      total = static_cast<std::size_t>(cells[0]) * cells[1] * cells[2];
+    }
+    auto cell_coord = [&](const Vec3& x, int k) {
+      return std::clamp(static_cast<int>((x[k] - lo[k]) / cell_size[k]), 0, cells[k] - 1);
+    };
+    // Counting sort of particles into cells (ascending particle index within a cell).
+    std::vector<std::uint32_t> cell_of(n), cell_start(total + 1, 0), cell_particles(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& x = position[i];
+      cell_of[i] = static_cast<std::uint32_t>((cell_coord(x, 2) * cells[1] + cell_coord(x, 1)) * cells[0] + cell_coord(x, 0));
+      ++cell_start[cell_of[i] + 1];
+    }
+    for (std::size_t c = 0; c < total; ++c) cell_start[c + 1] += cell_start[c];
+    {
+      std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+      for (std::size_t i = 0; i < n; ++i) cell_particles[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+    }
+    std::vector<std::uint32_t> row;
+    for (std::size_t i = 0; i < n; ++i) {
+      row.clear();
+      const Vec3& xi = position[i];
+      const int ci[3] = {cell_coord(xi, 0), cell_coord(xi, 1), cell_coord(xi, 2)};
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int cz = ci[2] + dz;
+        if (cz < 0 || cz >= cells[2]) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int cy = ci[1] + dy;
+          if (cy < 0 || cy >= cells[1]) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int cx = ci[0] + dx;
+            if (cx < 0 || cx >= cells[0]) continue;
+            const std::size_t c = (static_cast<std::size_t>(cz) * cells[1] + cy) * cells[0] + cx;
+            for (std::uint32_t s = cell_start[c]; s < cell_start[c + 1]; ++s) {
+              const std::uint32_t j = cell_particles[s];
+              if (j <= i) continue;
+              const double cutoff = radius[i] + radius[j] + skin;
+              if (norm2(position[j] - xi) < cutoff * cutoff) row.push_back(j);
+            }
+          }
+        }
+      }
+      std::sort(row.begin(), row.end());
+      new_partner.insert(new_partner.end(), row.begin(), row.end());
+      new_row_start[i + 1] = static_cast<std::uint32_t>(new_partner.size());
+    }
+  }
+
+  // Carry the tangential history over: merge each old row with the new row (both sorted).
+  std::vector<Vec3> new_shear(new_partner.size());
+  if (!partner.empty() && row_start.size() == n + 1) {
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint32_t a = row_start[i];
+      const std::uint32_t a_end = row_start[i + 1];
+      for (std::uint32_t b = new_row_start[i]; b < new_row_start[i + 1] && a < a_end; ++b) {
+        while (a < a_end && partner[a] < new_partner[b]) ++a;
+        if (a < a_end && partner[a] == new_partner[b]) new_shear[b] = shear_force[a];
+      }
+    }
+  }
+
+  // Reverse index (counting sort by the second member; ascending first member within a column).
+  std::vector<std::uint32_t> new_column_start(n + 1, 0), new_column_pair(new_partner.size());
+  for (std::uint32_t j : new_partner) ++new_column_start[j + 1];
+  for (std::size_t j = 0; j < n; ++j) new_column_start[j + 1] += new_column_start[j];
+  {
+    std::vector<std::uint32_t> fill(new_column_start.begin(), new_column_start.end() - 1);
+    for (std::size_t k = 0; k < new_partner.size(); ++k) new_column_pair[fill[new_partner[k]]++] = static_cast<std::uint32_t>(k);
+  }
+
+  row_start = std::move(new_row_start);
+  partner = std::move(new_partner);
+  shear_force = std::move(new_shear);
+  column_start = std::move(new_column_start);
+  column_pair = std::move(new_column_pair);
+  position_at_build = position;
+  ++build_count;
+}
+
+bool NeighborList::needs_rebuild(const std::vector<Vec3>& position) const {
+  if (position_at_build.size() != position.size()) return true;
+  const double limit2 = 0.25 * skin * skin;  // (skin/2)^2
+  for (std::size_t i = 0; i < position.size(); ++i)
+    if (norm2(position[i] - position_at_build[i]) > limit2) return true;
+  return false;
+}
+
+void WallNeighborList::assign(std::vector<std::uint32_t>&& new_particles) {
+  std::vector<Vec3> new_shear(new_particles.size());
+  std::size_t a = 0;
+  for (std::size_t b = 0; b < new_particles.size() && a < particle.size(); ++b) {
+    while (a < particle.size() && particle[a] < new_particles[b]) ++a;
+    if (a < particle.size() && particle[a] == new_particles[b]) new_shear[b] = shear_force[a];
+  }
+  particle = std::move(new_particles);
+  shear_force = std::move(new_shear);
+}
+
+}  // namespace grainlab

@@ -1,0 +1,129 @@
+#include "io/run_output.hpp"
+
+#include <omp.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+namespace grainlab {
+
+CsvWriter::CsvWriter(const std::string& path, const std::string& header) : path_(path) {
+  file_ = std::fopen(path.c_str(), "w");
+  if (!file_) throw std::runtime_error(fmt::format("cannot write {}: {}", path, std::strerror(errno)));
+  row(header);
+}
+
+CsvWriter::~CsvWriter() {
+  if (file_) std::fclose(file_);
+}
+
+void CsvWriter::row(const std::string& line) {
+  if (std::fputs(line.c_str(), file_) < 0 || std::fputc('\n', file_) == EOF)
+    throw std::runtime_error(fmt::format("write to {} failed: {}", path_, std::strerror(errno)));
+}
+
+void CsvWriter::flush() {
+  if (std::fflush(file_) != 0) throw std::runtime_error(fmt::format("write to {} failed: {}", path_, std::strerror(errno)));
+}
+
+SceneOutput::SceneOutput(const Scene& scene, const std::string& directory) : scene_(scene), directory_(directory) {
+  std::error_code ec;
+  std::filesystem::create_directories(directory, ec);
+  if (ec) throw std::runtime_error(fmt::format("cannot create output directory {}: {}", directory, ec.message()));
+  std::string series_header = "time_s,step,kinetic_energy_J,elastic_energy_J,total_energy_J,contacts,neighbor_builds";
+  for (const Wall& w : scene.simulation.walls)
+    series_header += fmt::format(",{0}_force_x_N,{0}_force_y_N,{0}_force_z_N,{0}_contacts", w.name);
+  series_ = std::make_unique<CsvWriter>(directory + "/series.csv", series_header);
+  if (scene.output.particles)
+    particles_ = std::make_unique<CsvWriter>(
+        directory + "/particles.csv",
+        "step,time_s,id,material,radius_m,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,fx_N,fy_N,fz_N");
+  if (scene.output.contacts)
+    contacts_ = std::make_unique<CsvWriter>(
+        directory + "/contacts.csv",
+        "step,time_s,kind,i,j,overlap_m,normal_force_N,tangential_force_x_N,tangential_force_y_N,tangential_force_z_N");
+  walls_ = std::make_unique<CsvWriter>(
+      directory + "/walls.csv",
+      "step,time_s,wall,type,position_m,radius_m,force_x_N,force_y_N,force_z_N,contacts,stiffness_N_m");
+}
+
+void SceneOutput::write(const Simulation& sim) {
+  const double ke = sim.kinetic_energy(), ee = sim.elastic_energy();
+  std::string row = fmt::format("{:.10e},{},{:.10e},{:.10e},{:.10e},{},{}", sim.time, sim.step, ke, ee, ke + ee,
+                                sim.contact_count(), sim.neighbors.build_count);
+  for (const Wall& w : sim.walls)
+    row += fmt::format(",{:.10e},{:.10e},{:.10e},{}", w.force.x, w.force.y, w.force.z, w.contact_count);
+  series_->row(row);
+  const Particles& p = sim.particles;
+  if (particles_)
+    for (std::size_t i = 0; i < p.size(); ++i)
+      particles_->row(fmt::format("{},{:.10e},{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}",
+                                  sim.step, sim.time, i, sim.materials[p.material[i]].name, p.radius[i], p.position[i].x,
+                                  p.position[i].y, p.position[i].z, p.velocity[i].x, p.velocity[i].y, p.velocity[i].z,
+                                  p.angular_velocity[i].x, p.angular_velocity[i].y, p.angular_velocity[i].z,
+                                  p.force[i].x, p.force[i].y, p.force[i].z));
+  if (contacts_) {
+    const NeighborList& nl = sim.neighbors;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
+        if (!sim.pair_results.touching[k]) continue;
+        const Vec3& ft = nl.shear_force[k];
+        contacts_->row(fmt::format("{},{:.10e},particle,{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}", sim.step, sim.time, i,
+                                   nl.partner[k], sim.pair_results.overlap[k], sim.pair_results.normal_force[k], ft.x,
+                                   ft.y, ft.z));
+      }
+    for (const Wall& w : sim.walls)
+      for (std::size_t c = 0; c < w.candidates.particle.size(); ++c) {
+        if (w.contact_overlap[c] <= 0) continue;
+        const Vec3& ft = w.candidates.shear_force[c];
+        contacts_->row(fmt::format("{},{:.10e},wall,{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}", sim.step, sim.time,
+                                   w.candidates.particle[c], w.name, w.contact_overlap[c], w.contact_normal_force[c],
+                                   ft.x, ft.y, ft.z));
+      }
+  }
+  for (const Wall& w : sim.walls) {
+    const bool plane = w.type == WallType::plane;
+    walls_->row(fmt::format("{},{:.10e},{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{},{:.10e}", sim.step, sim.time,
+                            w.name, plane ? "plane" : "cylinder", plane ? dot(w.point, w.normal) : 0.0,
+                            plane ? 0.0 : w.radius, w.force.x, w.force.y, w.force.z, w.contact_count, w.stiffness_sum));
+  }
+}
+
+void SceneOutput::finish(const Simulation& sim, double wall_clock_seconds) {
+  series_->flush();
+  if (particles_) particles_->flush();
+  if (contacts_) contacts_->flush();
+  walls_->flush();
+  std::ifstream in(scene_.file);
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json m;
+  m["program"] = "grainlab";
+  m["version"] = GRAINLAB_VERSION;
+  m["command"] = "run";
+  m["input_file"] = scene_.file;
+  m["input"] = text.str();
+  m["time_step_s"] = sim.settings.time_step;
+  m["critical_time_step_s"] = {{"rayleigh", scene_.time_step_estimate.rayleigh},
+                               {"stiffness", scene_.time_step_estimate.stiffness},
+                               {"linear", scene_.time_step_estimate.linear}};
+  m["threads"] = omp_get_max_threads();
+  m["steps"] = sim.step;
+  m["simulated_time_s"] = sim.time;
+  m["particles"] = sim.particles.size();
+  m["neighbor_builds"] = sim.neighbors.build_count;
+  m["skin_m"] = sim.settings.skin;
+  m["wall_clock_s"] = wall_clock_seconds;
+  const std::string path = directory_ + "/manifest.json";
+  std::ofstream out(path);
+  out << m.dump(2) << "\n";
+  if (!out) throw std::runtime_error(fmt::format("cannot write {}", path));
+}
+
+}  // namespace grainlab
