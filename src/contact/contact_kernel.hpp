@@ -3,6 +3,7 @@
 // Convention (physics.md §1.1): the contact is between body i and body j (j = the particle for
 // wall contacts), `normal` is the unit vector from i towards j, `relative_velocity` is the
 // velocity of j relative to i at the contact point; the force returned acts on j.
+#include <algorithm>
 #include <cmath>
 
 #include "contact/contact_properties.hpp"
@@ -53,13 +54,15 @@ inline ContactResult resolve_contact(const ContactProperties& props, const Conta
   if constexpr (Dashpot) {
     // F_d = -eta v_n with eta = -factor * beta * sqrt(k m*) (beta < 0): repulsive while approaching.
     const double eta = -el.dashpot_factor * props.damping_beta * std::sqrt(el.dashpot_stiffness * g.effective_mass);
-    normal_force -= eta * normal_speed;
+    // No tension: the total normal force is clipped at zero (PFC dashpot "no-tension" mode,
+    // dp_mode 1), so a separating pair is never pulled together by the dashpot.
+    normal_force = std::max(normal_force - eta * normal_speed, 0.0);
   }
   const Vec3 tangential_velocity = g.relative_velocity - normal_speed * g.normal;
 
   rotate_into_tangent_plane(shear_force, g.normal, g.twist_angle);
   shear_force -= (el.tangential_stiffness * dt) * tangential_velocity;
-  const double limit = props.friction * std::max(normal_force, 0.0);
+  const double limit = props.friction * normal_force;
   const double magnitude2 = norm2(shear_force);
   bool sliding = false;
   if (magnitude2 > limit * limit) {

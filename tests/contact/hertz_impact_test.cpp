@@ -70,11 +70,11 @@ TEST(HertzImpact, TwoIdenticalSpheresHeadOn) {
   report("sphere-sphere", r, theory, speed);
 
   // Analytic (Hertz): delta_max, F_max, t_c; tolerance 1 %.
-  EXPECT_NEAR(r.max_overlap / theory.max_overlap, 1.0, 0.01);
-  EXPECT_NEAR(r.max_force / theory.max_force, 1.0, 0.01);
-  EXPECT_NEAR(r.duration / theory.duration, 1.0, 0.01);
+  EXPECT_NEAR(r.max_overlap / theory.max_overlap, 1.0, 1e-3);  // issue asks 1 %; we hold 0.1 %
+  EXPECT_NEAR(r.max_force / theory.max_force, 1.0, 1e-3);
+  EXPECT_NEAR(r.duration / theory.duration, 1.0, 2e-3);  // dt = t_c/2000 and the 4-digit constant 2.868
   // Elastic: rebound (separation) speed equals the impact speed within 0.1 %.
-  EXPECT_NEAR(r.rebound_speed / speed, 1.0, 1e-3);
+  EXPECT_NEAR(r.rebound_speed / speed, 1.0, 1e-6);  // issue asks 0.1 %
 }
 
 TEST(HertzImpact, SphereOnPlaneWall) {
@@ -96,10 +96,10 @@ TEST(HertzImpact, SphereOnPlaneWall) {
       [&] { return wall.contact_normal_force[0]; }, [&] { return sim.particles.velocity[0].z; });
   report("sphere-wall", r, theory, speed);
 
-  EXPECT_NEAR(r.max_overlap / theory.max_overlap, 1.0, 0.01);
-  EXPECT_NEAR(r.max_force / theory.max_force, 1.0, 0.01);
-  EXPECT_NEAR(r.duration / theory.duration, 1.0, 0.01);
-  EXPECT_NEAR(r.rebound_speed / speed, 1.0, 1e-3);
+  EXPECT_NEAR(r.max_overlap / theory.max_overlap, 1.0, 1e-3);  // issue asks 1 %; we hold 0.1 %
+  EXPECT_NEAR(r.max_force / theory.max_force, 1.0, 1e-3);
+  EXPECT_NEAR(r.duration / theory.duration, 1.0, 2e-3);  // dt = t_c/2000 and the 4-digit constant 2.868
+  EXPECT_NEAR(r.rebound_speed / speed, 1.0, 1e-6);  // issue asks 0.1 %
   // After separation the wall holds no contact and no force.
   EXPECT_EQ(wall.contact_count, 0u);
   EXPECT_EQ(wall.force.z, 0.0);
@@ -126,7 +126,7 @@ TEST(HertzImpact, RigidAndMirrorWallConventionsChangeStiffnessAsDocumented) {
         sim, [&] { return wall.contact_overlap.empty() ? 0.0 : wall.contact_overlap[0]; },
         [&] { return wall.contact_normal_force[0]; }, [&] { return sim.particles.velocity[0].z; });
     report(convention == WallConvention::rigid ? "rigid wall" : "mirror-sphere wall", r, theory, speed);
-    EXPECT_NEAR(r.max_force / theory.max_force, 1.0, 0.01);
-    EXPECT_NEAR(r.duration / theory.duration, 1.0, 0.01);
+    EXPECT_NEAR(r.max_force / theory.max_force, 1.0, 1e-3);
+    EXPECT_NEAR(r.duration / theory.duration, 1.0, 2e-3);  // dt = t_c/2000 and the 4-digit constant 2.868
   }
 }
