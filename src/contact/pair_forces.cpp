@@ -4,6 +4,7 @@
 
 #include "contact/contact_kernel.hpp"
 #include "engine/simulation.hpp"
+#include "util/parallel.hpp"
 
 namespace grainlab {
 
@@ -13,8 +14,7 @@ template <class Law, bool Dashpot>
 void pair_loop(const Particles& p, const ContactPropertyTable& table, double dt, NeighborList& list,
                PairContactResults& out) {
   const std::size_t n = p.size();
-#pragma omp parallel for schedule(static, 256)
-  for (std::size_t i = 0; i < n; ++i) {
+  for_each_index(n, [&](std::size_t i) {
     const Vec3 xi = p.position[i];
     const double ri = p.radius[i];
     for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
@@ -59,7 +59,7 @@ void pair_loop(const Particles& p, const ContactPropertyTable& table, double dt,
       out.normal_stiffness[k] = r.normal_stiffness;
       out.touching[k] = 1;
     }
-  }
+  });
 }
 
 template <class Law>
@@ -86,8 +86,7 @@ void compute_pair_forces(const Particles& particles, const ContactPropertyTable&
 
 void gather_pair_forces(const NeighborList& list, const PairContactResults& results, Particles& particles) {
   const std::size_t n = particles.size();
-#pragma omp parallel for schedule(static, 256)
-  for (std::size_t p = 0; p < n; ++p) {
+  for_each_index(n, [&](std::size_t p) {
     Vec3 force, torque;
     // Pairs (i, p) with i < p, ascending i: p is the second member and receives +F.
     for (std::uint32_t c = list.column_start[p]; c < list.column_start[p + 1]; ++c) {
@@ -104,7 +103,7 @@ void gather_pair_forces(const NeighborList& list, const PairContactResults& resu
     }
     particles.force[p] = force;
     particles.torque[p] = torque;
-  }
+  });
 }
 
 }  // namespace grainlab

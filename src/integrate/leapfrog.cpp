@@ -1,5 +1,7 @@
 #include "integrate/leapfrog.hpp"
 
+#include "util/parallel.hpp"
+
 namespace grainlab {
 
 namespace {
@@ -14,8 +16,7 @@ inline double damp(double acceleration, double half_step_velocity, double dt, do
 
 void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity) {
   const std::size_t n = p.size();
-#pragma omp parallel for schedule(static, 512)
-  for (std::size_t i = 0; i < n; ++i) {
+  for_each_index(n, [&](std::size_t i) {
     const double inv_mass = 1.0 / p.mass[i];
     const double inv_inertia = 1.0 / p.inertia[i];
     const std::uint8_t blocked = p.blocked[i];
@@ -32,7 +33,7 @@ void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravi
       }
     }
     p.position[i] += dt * v;
-  }
+  });
 }
 
 }  // namespace grainlab

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "contact/contact_kernel.hpp"
+#include "util/parallel.hpp"
 
 namespace grainlab {
 
@@ -41,9 +42,9 @@ void wall_loop(Wall& w, const ContactProperties* props, double dt, Particles& p)
   w.contact_force.assign(m, Vec3{});
   w.contact_normal_force.assign(m, 0.0);
   w.contact_overlap.assign(m, 0.0);
-  std::vector<double> stiffness(m, 0.0);
-#pragma omp parallel for schedule(static, 64)
-  for (std::size_t c = 0; c < m; ++c) {
+  w.contact_stiffness.assign(m, 0.0);
+  std::vector<double>& stiffness = w.contact_stiffness;
+  for_each_index(m, [&](std::size_t c) {
     const std::uint32_t i = w.candidates.particle[c];
     const Vec3 x = p.position[i];
     const double radius = p.radius[i];
@@ -53,7 +54,7 @@ void wall_loop(Wall& w, const ContactProperties* props, double dt, Particles& p)
     const double overlap = radius - wp.gap;
     if (!in_axial_range || overlap <= 0.0) {
       shear = Vec3{};
-      continue;
+      return;
     }
     const double lever = radius - 0.5 * overlap;  // particle centre to contact point, along -n
     // v_rel = (v_p + w_p x r_p) - v_wall, r_p = -lever n
@@ -74,7 +75,7 @@ void wall_loop(Wall& w, const ContactProperties* props, double dt, Particles& p)
     w.contact_normal_force[c] = r.normal_force;
     w.contact_overlap[c] = overlap;
     stiffness[c] = r.normal_stiffness;
-  }
+  });
   // Records, summed in candidate order (deterministic).
   w.force = Vec3{};
   w.normal_force_sum = 0.0;

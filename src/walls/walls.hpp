@@ -45,6 +45,7 @@ struct Wall {
   std::vector<Vec3> contact_force;   // N, on the particle
   std::vector<double> contact_normal_force;
   std::vector<double> contact_overlap;
+  std::vector<double> contact_stiffness;  // N/m, normal tangent stiffness
 
   // Signed distance from the surface to a particle's centre, positive on the particle side.
   double gap_to_center(const Vec3& x) const;
