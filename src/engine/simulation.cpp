@@ -26,11 +26,12 @@ void Particles::add(const Vec3& x, double r, const Vec3& v, const Vec3& w, std::
   inertia.push_back(0.4 * m * r * r);  // solid sphere, I = 2/5 m R^2
   material.push_back(mat);
   blocked.push_back(blocked_dofs);
+  id.push_back(static_cast<std::uint32_t>(id.size()));
 }
 
 void Particles::resize(std::size_t n) {
   position.resize(n); velocity.resize(n); angular_velocity.resize(n); force.resize(n); torque.resize(n);
-  applied_force.resize(n); radius.resize(n); mass.resize(n); inertia.resize(n); material.resize(n); blocked.resize(n);
+  applied_force.resize(n); radius.resize(n); mass.resize(n); inertia.resize(n); material.resize(n); blocked.resize(n); id.resize(n);
 }
 
 void PairContactResults::resize(std::size_t n) {
@@ -62,6 +63,8 @@ void Simulation::rebuild_neighbors() {
     w.travel_since_build = 0.0;
   }
 }
+
+void Simulation::invalidate_neighbors() { neighbors.position_at_build.clear(); }
 
 void Simulation::compute_pair_forces() {
   grainlab::compute_pair_forces(particles, pair_table_, settings.contact_law, settings.time_step, neighbors, pair_results);

@@ -55,6 +55,10 @@ class Simulation {
   // Forces at the current configuration (the first half of a step); exposed for measurements.
   void compute_forces();
 
+  // Forces a neighbour rebuild at the next step (e.g. after radii or positions were changed
+  // from outside the step loop).
+  void invalidate_neighbors();
+
   // Diagnostics.
   double kinetic_energy() const;        // J, translational + rotational, on-step velocity estimate
   double elastic_energy() const;        // J, normal springs of grain and wall contacts

@@ -40,6 +40,7 @@ struct Particles {
   std::vector<double> inertia;         // kg m^2, solid sphere (2/5) m R^2
   std::vector<std::uint16_t> material; // index into the material table
   std::vector<std::uint8_t> blocked;   // BlockedDof flags
+  std::vector<std::uint32_t> id;       // stable identity (input order); array order may change (spatial sorting)
 
   std::size_t size() const { return radius.size(); }
   void add(const Vec3& x, double r, const Vec3& v, const Vec3& w, std::uint16_t mat, double density,

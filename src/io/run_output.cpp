@@ -64,7 +64,7 @@ void SceneOutput::write(const Simulation& sim) {
   if (particles_)
     for (std::size_t i = 0; i < p.size(); ++i)
       particles_->row(fmt::format("{},{:.10e},{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}",
-                                  sim.step, sim.time, i, sim.materials[p.material[i]].name, p.radius[i], p.position[i].x,
+                                  sim.step, sim.time, p.id[i], sim.materials[p.material[i]].name, p.radius[i], p.position[i].x,
                                   p.position[i].y, p.position[i].z, p.velocity[i].x, p.velocity[i].y, p.velocity[i].z,
                                   p.angular_velocity[i].x, p.angular_velocity[i].y, p.angular_velocity[i].z,
                                   p.force[i].x, p.force[i].y, p.force[i].z));
@@ -74,8 +74,8 @@ void SceneOutput::write(const Simulation& sim) {
       for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
         if (!sim.pair_results.touching[k]) continue;
         const Vec3& ft = nl.shear_force[k];
-        contacts_->row(fmt::format("{},{:.10e},particle,{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}", sim.step, sim.time, i,
-                                   nl.partner[k], sim.pair_results.overlap[k], sim.pair_results.normal_force[k], ft.x,
+        contacts_->row(fmt::format("{},{:.10e},particle,{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}", sim.step, sim.time,
+                                   p.id[i], p.id[nl.partner[k]], sim.pair_results.overlap[k], sim.pair_results.normal_force[k], ft.x,
                                    ft.y, ft.z));
       }
     for (const Wall& w : sim.walls)
@@ -83,7 +83,7 @@ void SceneOutput::write(const Simulation& sim) {
         if (w.contact_overlap[c] <= 0) continue;
         const Vec3& ft = w.candidates.shear_force[c];
         contacts_->row(fmt::format("{},{:.10e},wall,{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}", sim.step, sim.time,
-                                   w.candidates.particle[c], w.name, w.contact_overlap[c], w.contact_normal_force[c],
+                                   p.id[w.candidates.particle[c]], w.name, w.contact_overlap[c], w.contact_normal_force[c],
                                    ft.x, ft.y, ft.z));
       }
   }
