@@ -10,16 +10,18 @@ namespace grainlab {
 
 namespace {
 
-template <class Law, bool Dashpot>
+template <class Law, bool Dashpot, bool Periodic>
 void pair_loop(const Particles& p, const ContactPropertyTable& table, double dt, NeighborList& list,
                PairContactResults& out) {
   const std::size_t n = p.size();
+  const PeriodicBox box = list.periodic_box.value_or(PeriodicBox{});
   for_each_index(n, [&](std::size_t i) {
     const Vec3 xi = p.position[i];
     const double ri = p.radius[i];
     for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
       const std::uint32_t j = list.partner[k];
-      const Vec3 branch = p.position[j] - xi;  // l = x_j - x_i
+      // l = x_j - x_i (its minimum image in a periodic cell)
+      const Vec3 branch = Periodic ? box.minimum_image(p.position[j] - xi) : p.position[j] - xi;
       const double distance2 = norm2(branch);
       const double contact_distance = ri + p.radius[j];
       if (distance2 >= contact_distance * contact_distance) {
@@ -65,10 +67,11 @@ void pair_loop(const Particles& p, const ContactPropertyTable& table, double dt,
 template <class Law>
 void dispatch_dashpot(bool dashpot, const Particles& p, const ContactPropertyTable& t, double dt, NeighborList& l,
                       PairContactResults& o) {
+  const bool periodic = l.periodic_box.has_value();
   if (dashpot)
-    pair_loop<Law, true>(p, t, dt, l, o);
+    periodic ? pair_loop<Law, true, true>(p, t, dt, l, o) : pair_loop<Law, true, false>(p, t, dt, l, o);
   else
-    pair_loop<Law, false>(p, t, dt, l, o);
+    periodic ? pair_loop<Law, false, true>(p, t, dt, l, o) : pair_loop<Law, false, false>(p, t, dt, l, o);
 }
 
 }  // namespace

@@ -57,7 +57,9 @@ void Simulation::initialize() {
 }
 
 void Simulation::rebuild_neighbors() {
-  neighbors.build(particles.position, particles.radius, settings.skin);
+  if (settings.periodic)
+    for (Vec3& x : particles.position) x = settings.periodic->wrap(x);
+  neighbors.build(particles.position, particles.radius, settings.skin, settings.periodic);
   for (Wall& w : walls) {
     w.candidates.assign(find_wall_candidates(w, particles, settings.skin));
     w.travel_since_build = 0.0;
@@ -84,7 +86,8 @@ void Simulation::compute_forces() {
 }
 
 void Simulation::integrate() {
-  integrate_leapfrog(particles, settings.time_step, settings.local_damping, settings.gravity);
+  integrate_leapfrog(particles, settings.time_step, settings.local_damping, settings.gravity,
+                     settings.periodic ? &*settings.periodic : nullptr);
 }
 
 // One step, t -> t + dt. On entry the forces F(t) of the configuration x(t) are known (from

@@ -4,6 +4,7 @@
 //   local damping -> wall motion.
 // Boundary control (servo walls, stress paths) acts between steps by setting wall velocities.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ struct Settings {
   ContactLaw contact_law = ContactLaw::hertz_mindlin;
   WallConvention wall_convention = WallConvention::elastic_half_space;
   int threads = 0;                   // 0 = OpenMP default
+  // Optional cuboid periodic cell: contacts across its faces (minimum image), positions
+  // wrapped into [lo, hi) every step. Walls and periodic axes should not be combined.
+  std::optional<PeriodicBox> periodic;
 };
 
 // Per-pair results of the last force evaluation, aligned with NeighborList::partner.

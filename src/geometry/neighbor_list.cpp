@@ -8,14 +8,21 @@
 namespace grainlab {
 
 void NeighborList::build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance) {
+  build(position, radius, skin_distance, std::nullopt);
+}
+
+void NeighborList::build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance,
+                         const std::optional<PeriodicBox>& box) {
   const std::size_t n = position.size();
   skin = skin_distance;
+  periodic_box = box;
   std::vector<std::uint32_t> new_row_start(n + 1, 0);
   std::vector<std::uint32_t> new_partner;
   new_partner.reserve(partner.size() + n);
 
   if (n > 0) {
-    // Grid over the bounding box; cell edge >= the largest interaction range 2 R_max + skin.
+    // Grid over the bounding box (the cell along periodic axes); cell edge >= the largest
+    // interaction range 2 R_max + skin.
     Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
     Vec3 hi = -lo;
     double r_max = 0.0;
@@ -27,6 +34,17 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
       r_max = std::max(r_max, radius[i]);
     }
     const double range = 2.0 * r_max + skin;
+    bool wraps[3] = {false, false, false};
+    if (box) {
+      for (int k = 0; k < 3; ++k) {
+        if (!box->periodic[k]) continue;
+        wraps[k] = true;
+        lo[k] = box->lo[k];
+        hi[k] = box->hi[k];
+        if (range >= 0.5 * (hi[k] - lo[k]))
+          throw std::invalid_argument("periodic cell edge must exceed twice the largest cutoff 2 R_max + skin");
+      }
+    }
     int cells[3];
     double cell_size[3];
     std::size_t total = 1;
@@ -59,28 +77,42 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
       std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
       for (std::size_t i = 0; i < n; ++i) cell_particles[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
     }
+    // Neighbour cell index along one axis, wrapped on periodic axes; -1 outside the grid.
+    auto neighbor_coord = [&](int c, int k) {
+      if (wraps[k]) return (c + cells[k]) % cells[k];
+      return (c < 0 || c >= cells[k]) ? -1 : c;
+    };
     std::vector<std::uint32_t> row;
+    std::vector<std::size_t> near_cells;
+    near_cells.reserve(27);
     for (std::size_t i = 0; i < n; ++i) {
       row.clear();
       const Vec3& xi = position[i];
       const int ci[3] = {cell_coord(xi, 0), cell_coord(xi, 1), cell_coord(xi, 2)};
+      near_cells.clear();
       for (int dz = -1; dz <= 1; ++dz) {
-        const int cz = ci[2] + dz;
-        if (cz < 0 || cz >= cells[2]) continue;
+        const int cz = neighbor_coord(ci[2] + dz, 2);
+        if (cz < 0) continue;
         for (int dy = -1; dy <= 1; ++dy) {
-          const int cy = ci[1] + dy;
-          if (cy < 0 || cy >= cells[1]) continue;
+          const int cy = neighbor_coord(ci[1] + dy, 1);
+          if (cy < 0) continue;
           for (int dx = -1; dx <= 1; ++dx) {
-            const int cx = ci[0] + dx;
-            if (cx < 0 || cx >= cells[0]) continue;
-            const std::size_t c = (static_cast<std::size_t>(cz) * cells[1] + cy) * cells[0] + cx;
-            for (std::uint32_t s = cell_start[c]; s < cell_start[c + 1]; ++s) {
-              const std::uint32_t j = cell_particles[s];
-              if (j <= i) continue;
-              const double cutoff = radius[i] + radius[j] + skin;
-              if (norm2(position[j] - xi) < cutoff * cutoff) row.push_back(j);
-            }
+            const int cx = neighbor_coord(ci[0] + dx, 0);
+            if (cx < 0) continue;
+            near_cells.push_back((static_cast<std::size_t>(cz) * cells[1] + cy) * cells[0] + cx);
           }
+        }
+      }
+      // Fewer than 3 cells along a periodic axis: the same cell is reached twice.
+      std::sort(near_cells.begin(), near_cells.end());
+      near_cells.erase(std::unique(near_cells.begin(), near_cells.end()), near_cells.end());
+      for (const std::size_t c : near_cells) {
+        for (std::uint32_t s = cell_start[c]; s < cell_start[c + 1]; ++s) {
+          const std::uint32_t j = cell_particles[s];
+          if (j <= i) continue;
+          const double cutoff = radius[i] + radius[j] + skin;
+          const Vec3 d = box ? box->minimum_image(position[j] - xi) : position[j] - xi;
+          if (norm2(d) < cutoff * cutoff) row.push_back(j);
         }
       }
       std::sort(row.begin(), row.end());
@@ -123,6 +155,11 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
 bool NeighborList::needs_rebuild(const std::vector<Vec3>& position) const {
   if (position_at_build.size() != position.size()) return true;
   const double limit2 = 0.25 * skin * skin;  // (skin/2)^2
+  if (periodic_box) {
+    for (std::size_t i = 0; i < position.size(); ++i)
+      if (norm2(periodic_box->minimum_image(position[i] - position_at_build[i])) > limit2) return true;
+    return false;
+  }
   for (std::size_t i = 0; i < position.size(); ++i)
     if (norm2(position[i] - position_at_build[i]) > limit2) return true;
   return false;

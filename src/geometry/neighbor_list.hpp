@@ -8,8 +8,10 @@
 // of when rebuilds happen and of the thread count: every particle sums its contact forces in
 // ascending partner order (see contact/pair_forces.cpp).
 #include <cstdint>
+#include <optional>
 #include <vector>
 
+#include "geometry/periodic_box.hpp"
 #include "geometry/vec3.hpp"
 
 namespace grainlab {
@@ -30,11 +32,18 @@ struct NeighborList {
   std::vector<Vec3> position_at_build;
   double skin = 0.0;
   std::uint64_t build_count = 0;
+  // The periodic cell of the last build (none: open space). Pair branch vectors and the
+  // displacement check use its minimum image.
+  std::optional<PeriodicBox> periodic_box;
 
   std::size_t pair_count() const { return partner.size(); }
 
   // Build from scratch, carrying the tangential history of pairs present in the old list.
   void build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance);
+  // Same, in a periodic cell (positions inside it): pairs across the faces by minimum image.
+  // Needs every cutoff R_i + R_j + skin below half the cell edge along periodic axes.
+  void build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance,
+             const std::optional<PeriodicBox>& box);
   // True when some particle has moved more than skin/2 since the last build.
   bool needs_rebuild(const std::vector<Vec3>& position) const;
 };

@@ -15,6 +15,10 @@ inline double damp(double acceleration, double half_step_velocity, double dt, do
 }  // namespace
 
 void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity) {
+  integrate_leapfrog(p, dt, alpha, gravity, nullptr);
+}
+
+void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const PeriodicBox* box) {
   const std::size_t n = p.size();
   for_each_index(n, [&](std::size_t i) {
     const double inv_mass = 1.0 / p.mass[i];
@@ -33,6 +37,7 @@ void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravi
       }
     }
     p.position[i] += dt * v;
+    if (box) p.position[i] = box->wrap(p.position[i]);
   });
 }
 

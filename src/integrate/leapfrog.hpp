@@ -1,5 +1,6 @@
 #pragma once
 #include "engine/state.hpp"
+#include "geometry/periodic_box.hpp"
 
 namespace grainlab {
 
@@ -8,5 +9,8 @@ namespace grainlab {
 //   v(t+dt/2) = v(t-dt/2) + dt a ; x(t+dt) = x(t) + dt v(t+dt/2)    (same for spins, I = 2/5 m R^2)
 // Blocked degrees of freedom keep their velocity. Gravity is not damped (YADE default).
 void integrate_leapfrog(Particles& particles, double dt, double local_damping, const Vec3& gravity);
+// Same, then wraps the new positions into the periodic cell `box` (when not null).
+void integrate_leapfrog(Particles& particles, double dt, double local_damping, const Vec3& gravity,
+                        const PeriodicBox* box);
 
 }  // namespace grainlab
