@@ -31,6 +31,7 @@ add_library(grainlab_core
   src/io/toml_reader.cpp
   src/io/run_output.cpp
   src/io/packing.cpp
+  src/bench/standard_workload.cpp
 )
 target_include_directories(grainlab_core PUBLIC src)
 target_compile_definitions(grainlab_core PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}")

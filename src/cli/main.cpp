@@ -1,8 +1,12 @@
-// grainlab command line: run, check (more subcommands arrive with the lab and analysis issues).
+// grainlab command line: run, check, bench (more subcommands arrive with the lab and analysis issues).
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <fmt/format.h>
 
+#include <omp.h>
+
+#include "bench/standard_workload.hpp"
+#include "io/packing.hpp"
 #include "io/run_output.hpp"
 #include "io/scene_loader.hpp"
 
@@ -47,6 +51,40 @@ int check_scene(const std::string& file) {
   return 0;
 }
 
+struct BenchOptions {
+  std::string packing = "bench/packing-33480.txt";
+  std::uint64_t steps = 5000;
+  std::uint64_t warmup = 1000;
+  int threads = 0;
+  double skin = WorkloadSettings{}.skin;
+};
+
+// The standard performance workload (bench/README.md): warmup steps, then timed steps.
+int bench(const BenchOptions& o) {
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+  const SpherePacking packing = read_packing(o.packing);
+  WorkloadSettings ws;
+  ws.threads = o.threads;
+  ws.skin = o.skin;
+  const auto setup_start = std::chrono::steady_clock::now();
+  Simulation sim = make_standard_workload(packing, ws);
+  const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
+  fmt::print("grainlab {} bench: {} ({} particles), setup {:.3f} s; {} warmup + {} timed steps, dt {:.3g} s, skin {:.3g} m\n",
+             GRAINLAB_VERSION, o.packing, sim.particles.size(), setup, o.warmup, o.steps, sim.settings.time_step,
+             sim.settings.skin);
+  const BenchmarkResult r = run_benchmark(sim, o.warmup, o.steps);
+  fmt::print("particles:                 {}\n", r.particles);
+  fmt::print("contacts_per_particle:     {:.3f}\n", r.contacts_per_particle);
+  fmt::print("listed_pairs_per_particle: {:.3f}\n", double(r.listed_pairs) / double(r.particles));
+  fmt::print("steps:                     {}\n", r.steps);
+  fmt::print("threads:                   {}\n", r.threads);
+  fmt::print("neighbor_rebuilds:         {}\n", r.rebuilds);
+  fmt::print("wall_time_s:               {:.4f}\n", r.wall_seconds);
+  fmt::print("us_per_particle_step:      {:.5f}\n", r.microseconds_per_particle_step());
+  fmt::print("particle_steps_per_s:      {:.4g}\n", r.particle_steps_per_second());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -58,10 +96,19 @@ int main(int argc, char** argv) {
   run->add_option("-o,--output", out_dir, "output directory")->required();
   auto* check = app.add_subcommand("check", "validate an input file without running it");
   check->add_option("input", file, "input TOML file")->required();
+  BenchOptions bench_options;
+  auto* bench_cmd = app.add_subcommand("bench", "run the standard performance workload and report its speed");
+  bench_cmd->add_option("--packing", bench_options.packing, "packing file (.data: LAMMPS, else x y z r text)")
+      ->capture_default_str();
+  bench_cmd->add_option("--steps", bench_options.steps, "timed steps")->capture_default_str();
+  bench_cmd->add_option("--warmup", bench_options.warmup, "untimed steps before the timed ones")->capture_default_str();
+  bench_cmd->add_option("--threads", bench_options.threads, "OpenMP threads (0 = OpenMP default)")->capture_default_str();
+  bench_cmd->add_option("--skin", bench_options.skin, "Verlet skin, m")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     if (run->parsed()) return run_scene(file, out_dir);
     if (check->parsed()) return check_scene(file);
+    if (bench_cmd->parsed()) return bench(bench_options);
   } catch (const ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;

@@ -1,0 +1,51 @@
+#include "bench/standard_workload.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+
+namespace grainlab {
+
+Simulation make_standard_workload(const SpherePacking& packing, const WorkloadSettings& s) {
+  Simulation sim;
+  Material grain;
+  grain.name = "grain";
+  grain.shear_modulus = s.shear_modulus;
+  grain.poisson_ratio = s.poisson_ratio;
+  grain.density = packing.density.empty() ? s.density : packing.density.front();
+  grain.friction = s.friction;
+  grain.restitution = 1.0;  // no contact dashpot: local damping only
+  sim.materials = {grain};
+  for (std::size_t i = 0; i < packing.size(); ++i) {
+    const double density = packing.density.empty() ? s.density : packing.density[i];
+    sim.particles.add(packing.position[i], packing.radius[i], {}, {}, 0, density);
+  }
+  sim.settings.time_step = s.time_step;
+  sim.settings.local_damping = s.local_damping;
+  sim.settings.skin = s.skin;
+  sim.settings.threads = s.threads;
+  PeriodicBox box = packing.box;
+  box.periodic = {true, true, true};
+  sim.settings.periodic = box;
+  sim.initialize();
+  return sim;
+}
+
+BenchmarkResult run_benchmark(Simulation& sim, std::uint64_t warmup, std::uint64_t steps) {
+  for (std::uint64_t s = 0; s < warmup; ++s) sim.advance();
+  const std::uint64_t builds_before = sim.neighbors.build_count;
+  const auto start = std::chrono::steady_clock::now();
+  for (std::uint64_t s = 0; s < steps; ++s) sim.advance();
+  const auto stop = std::chrono::steady_clock::now();
+  BenchmarkResult r;
+  r.particles = sim.particles.size();
+  r.contacts_per_particle = r.particles ? 2.0 * double(sim.contact_count()) / double(r.particles) : 0.0;
+  r.steps = steps;
+  r.threads = omp_get_max_threads();
+  r.rebuilds = sim.neighbors.build_count - builds_before;
+  r.listed_pairs = sim.neighbors.pair_count();
+  r.wall_seconds = std::chrono::duration<double>(stop - start).count();
+  return r;
+}
+
+}  // namespace grainlab
