@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# Side-by-side speed of grainlab and LAMMPS on the standard workload (bench/README in the
+# shared benchmark folder; the same packing, material, time step and step counts), at 1 and
+# 2 threads (grainlab, OpenMP) / MPI ranks (LAMMPS). Figure of merit: microseconds per
+# particle-step of the timed steps. LAMMPS's figure is its own "Loop time of X on P procs for
+# N steps with M atoms" of the timed run (between the TIMED_PHASE_START/END prints).
+#
+# usage: scripts/bench-vs-lammps.sh            (from the repository root)
+#   env: STEPS (5000), WARMUP (1000), BUILD (build), PACKING_TXT, PACKING_DATA, LMP (lmp), MPIRUN (mpirun)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+STEPS=${STEPS:-5000}
+WARMUP=${WARMUP:-1000}
+BUILD=${BUILD:-build}
+PACKING_TXT=${PACKING_TXT:-bench/packing-33480.txt}
+PACKING_DATA=${PACKING_DATA:-bench/packing-33480.data}
+LMP=${LMP:-lmp}
+MPIRUN=${MPIRUN:-mpirun}
+GRAINLAB="$BUILD/grainlab"
+[[ -x "$GRAINLAB" ]] || { echo "error: $GRAINLAB not built (cmake -S . -B $BUILD && cmake --build $BUILD -j2)" >&2; exit 1; }
+command -v "$LMP" >/dev/null || { echo "error: $LMP not found (apt-get install -y lammps openmpi-bin)" >&2; exit 1; }
+LOG_DIR=$(mktemp -d)
+trap 'rm -rf "$LOG_DIR"' EXIT
+
+grainlab_us() {  # threads
+  local log="$LOG_DIR/grainlab-$1.log"
+  "$GRAINLAB" bench --packing "$PACKING_TXT" --steps "$STEPS" --warmup "$WARMUP" --threads "$1" >"$log"
+  echo "--- grainlab, $1 thread(s)" >&2; cat "$log" >&2
+  awk '/^us_per_particle_step:/ {print $2}' "$log"
+}
+
+lammps_us() {  # model ranks
+  local log="$LOG_DIR/lammps-$1-$2.log"
+  local cmd=("$LMP" -in bench/lammps.in -var model "$1" -var nsteps "$STEPS" -var neq "$WARMUP" -var data "$PACKING_DATA" -log none)
+  if [[ "$2" -gt 1 ]]; then cmd=("$MPIRUN" --allow-run-as-root --bind-to core -np "$2" "${cmd[@]}"); fi
+  "${cmd[@]}" >"$log" 2>&1
+  # "Loop time of X on P procs for N steps with M atoms", timed run only.
+  local us
+  us=$(awk '/TIMED_PHASE_START/ {t = 1} /TIMED_PHASE_END/ {t = 0}
+            t && /^Loop time of/ {printf "%.5f", $4 * 1e6 / ($9 * $12)}' "$log")
+  echo "--- LAMMPS $1, $2 rank(s):" >&2; grep -E "^Loop time|Neighbor list builds|Dangerous" "$log" >&2 || true
+  [[ -n "$us" ]] || { echo "error: no timed Loop time line in LAMMPS output ($1, $2 ranks):" >&2; tail -20 "$log" >&2; exit 1; }
+  echo "$us"
+}
+
+declare -A R
+for p in 1 2; do
+  R[g$p]=$(grainlab_us $p)
+  R[gran$p]=$(lammps_us granular $p)
+  R[hh$p]=$(lammps_us hertzhist $p)
+done
+
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", a / b}'; }
+echo
+echo "Standard workload: 33,480 spheres, $WARMUP warmup + $STEPS timed steps; $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+echo
+echo "| code | 1 thread/rank (us/particle-step) | 2 threads/ranks (us/particle-step) |"
+echo "| --- | --- | --- |"
+echo "| grainlab (Hertz-Mindlin, local damping) | ${R[g1]} | ${R[g2]} |"
+echo "| LAMMPS pair_style granular (hertz/material + mindlin) | ${R[gran1]} | ${R[gran2]} |"
+echo "| LAMMPS pair_style gran/hertz/history | ${R[hh1]} | ${R[hh2]} |"
+echo "| speed-up vs granular (LAMMPS time / grainlab time) | $(ratio "${R[gran1]}" "${R[g1]}")x | $(ratio "${R[gran2]}" "${R[g2]}")x |"
+echo "| speed-up vs gran/hertz/history | $(ratio "${R[hh1]}" "${R[g1]}")x | $(ratio "${R[hh2]}" "${R[g2]}")x |"
