@@ -56,3 +56,11 @@ if(GRAINLAB_TESTS)
   include(GoogleTest)
   gtest_discover_tests(grainlab_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# Micro-benchmarks of the step's stages (Google Benchmark); built when the library is found,
+# never run by ctest.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(grainlab_micro_benchmarks bench/micro_benchmarks.cpp)
+  target_link_libraries(grainlab_micro_benchmarks PRIVATE grainlab_core benchmark::benchmark)
+endif()
