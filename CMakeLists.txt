@@ -32,6 +32,13 @@ add_library(grainlab_core
   src/io/run_output.cpp
   src/io/packing.cpp
   src/bench/standard_workload.cpp
+  src/io/state_file.cpp
+  src/lab/psd.cpp
+  src/measure/triaxial_measures.cpp
+  src/control/stress_path.cpp
+  src/lab/protocol.cpp
+  src/lab/triaxial_test.cpp
+  src/measure/fabric.cpp
 )
 target_include_directories(grainlab_core PUBLIC src)
 target_compile_definitions(grainlab_core PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}")

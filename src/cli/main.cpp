@@ -9,6 +9,9 @@
 #include "io/packing.hpp"
 #include "io/run_output.hpp"
 #include "io/scene_loader.hpp"
+#include "io/toml_reader.hpp"
+#include "lab/protocol.hpp"
+#include "lab/triaxial_test.hpp"
 
 using namespace grainlab;
 
@@ -39,6 +42,32 @@ int run_scene(const std::string& file, const std::string& out_dir) {
   output.finish(sim, seconds);
   fmt::print("done: {} steps in {:.2f} s, {} neighbour builds; outputs in {}\n", sim.step, seconds,
              sim.neighbors.build_count, out_dir);
+  return 0;
+}
+
+// A protocol has [specimen] or [start] (a triaxial test); anything else is an explicit scene.
+bool is_protocol(const std::string& file) {
+  const toml::table t = parse_toml_file(file);
+  return t.contains("specimen") || t.contains("start") || t.contains("stages");
+}
+
+int run_protocol(const std::string& file, const std::string& out_dir) {
+  ProtocolSpec spec = load_protocol(file);
+  fmt::print("grainlab {}: protocol {} — {} stages\n", GRAINLAB_VERSION, file, spec.stages.size());
+  TriaxialTest test(std::move(spec), out_dir);
+  const int code = test.run();
+  fmt::print("done: outputs in {}\n", out_dir);
+  return code;
+}
+
+int check_protocol(const std::string& file) {
+  const ProtocolSpec spec = load_protocol(file);
+  fmt::print("{}: valid protocol — {}, {} stages:", file,
+             spec.specimen ? fmt::format("new specimen at p'0 = {} kPa", spec.specimen->confining_stress / 1e3)
+                           : "starts from " + spec.start_state,
+             spec.stages.size());
+  for (const auto& s : spec.stages) fmt::print(" {} ({})", s.name, stage_type_name(s.type));
+  fmt::print("\n");
   return 0;
 }
 
@@ -106,8 +135,8 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--skin", bench_options.skin, "Verlet skin, m")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
-    if (run->parsed()) return run_scene(file, out_dir);
-    if (check->parsed()) return check_scene(file);
+    if (run->parsed()) return is_protocol(file) ? run_protocol(file, out_dir) : run_scene(file, out_dir);
+    if (check->parsed()) return is_protocol(file) ? check_protocol(file) : check_scene(file);
     if (bench_cmd->parsed()) return bench(bench_options);
   } catch (const ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());

@@ -39,14 +39,35 @@ void PairContactResults::resize(std::size_t n) {
   normal_force.resize(n); normal_stiffness.resize(n); touching.resize(n);
 }
 
-void Simulation::initialize() {
-  if (settings.threads > 0) omp_set_num_threads(settings.threads);
+void Simulation::refresh_contact_properties() {
   pair_table_.build(materials);
   wall_table_.resize(walls.size() * materials.size());
   for (std::size_t w = 0; w < walls.size(); ++w)
     for (std::size_t m = 0; m < materials.size(); ++m)
       wall_table_[w * materials.size() + m] =
           make_wall_properties(materials[m], materials[walls[w].material], settings.wall_convention);
+}
+
+void Simulation::initialize_without_forces() {
+  if (settings.threads > 0) omp_set_num_threads(settings.threads);
+  refresh_contact_properties();
+  neighbors = NeighborList{};
+  for (Wall& w : walls) w.candidates = WallNeighborList{};
+  rebuild_neighbors();
+  pair_results.resize(neighbors.pair_count());
+  for (Wall& w : walls) {
+    const std::size_t m = w.candidates.particle.size();
+    w.contact_force.assign(m, Vec3{});
+    w.contact_normal_force.assign(m, 0.0);
+    w.contact_overlap.assign(m, 0.0);
+    w.contact_stiffness.assign(m, 0.0);
+  }
+  initialized_ = true;
+}
+
+void Simulation::initialize() {
+  if (settings.threads > 0) omp_set_num_threads(settings.threads);
+  refresh_contact_properties();
   rebuild_neighbors();
   // Nothing has moved yet: no tangential increment at t = 0.
   const double dt = settings.time_step;

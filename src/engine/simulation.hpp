@@ -54,6 +54,12 @@ class Simulation {
 
   // Call after the model is set up or its materials/settings change.
   void initialize();
+  // As initialize(), but leaves forces, contact results and history at zero for the caller to
+  // fill in (restoring a saved state).
+  void initialize_without_forces();
+  // Rebuilds the contact property tables after a material changed (e.g. friction restored
+  // after preparation); takes effect at the next force evaluation.
+  void refresh_contact_properties();
   // One explicit time step.
   void advance();
   // Forces at the current configuration (the first half of a step); exposed for measurements.

@@ -54,7 +54,9 @@ TEST(ObliqueImpact, GrossSlidingMatchesRigidBodyImpulseTheory) {
                   100 * (r.tangential_speed / vt_theory - 1), r.spin_y, spin_theory, 100 * (r.spin_y / spin_theory - 1));
       EXPECT_NEAR(r.tangential_speed / vt_theory, 1.0, 0.01);  // issue asks 2 %
       EXPECT_NEAR(r.spin_y / spin_theory, 1.0, 0.01);
-      if (restitution == 1.0) EXPECT_NEAR(e, 1.0, 1e-6);
+      if (restitution == 1.0) {
+        EXPECT_NEAR(e, 1.0, 1e-6);
+      }
     }
   }
 }

@@ -1,0 +1,243 @@
+#include "io/state_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fmt/format.h>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+
+#include "io/binary_io.hpp"
+
+namespace grainlab {
+
+namespace {
+
+constexpr char kMagic[8] = {'G', 'R', 'N', 'L', 'S', 'T', 'A', 'T'};
+
+struct SavedPair {
+  std::uint32_t i, j;
+  Vec3 shear_force, force_on_j, torque_i, torque_j;
+  double overlap, normal_force, normal_stiffness;
+};
+
+struct SavedWallContact {
+  std::uint32_t particle;
+  Vec3 shear_force, contact_force;
+  double normal_force, overlap, stiffness;
+};
+
+void write_file_atomically(const std::string& path, const std::vector<char>& bytes) {
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw std::runtime_error(fmt::format("cannot write state {}: {}", tmp, std::strerror(errno)));
+  std::size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw std::runtime_error(fmt::format("cannot write state {}: {}", tmp, std::strerror(err)));
+    }
+    written += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(fmt::format("cannot write state {}: {}", tmp, std::strerror(err)));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error(fmt::format("cannot rename {} to {}: {}", tmp, path, std::strerror(errno)));
+}
+
+}  // namespace
+
+void save_state(const std::string& path, const Simulation& sim, const std::vector<char>& extra) {
+  BinaryWriter w;
+  for (char c : kMagic) w.pod(c);
+  w.pod(kStateFormatVersion);
+  // Settings and clock.
+  w.pod(sim.settings.time_step);
+  w.pod(sim.settings.local_damping);
+  w.pod(sim.settings.gravity);
+  w.pod(sim.settings.skin);
+  w.pod(static_cast<std::int32_t>(sim.settings.contact_law));
+  w.pod(static_cast<std::int32_t>(sim.settings.wall_convention));
+  w.pod(sim.time);
+  w.pod(sim.step);
+  // Materials.
+  w.pod<std::uint64_t>(sim.materials.size());
+  for (const Material& m : sim.materials) {
+    w.str(m.name);
+    w.pod(m.density); w.pod(m.shear_modulus); w.pod(m.poisson_ratio); w.pod(m.friction);
+    w.pod(m.restitution); w.pod(m.normal_stiffness); w.pod(m.tangential_stiffness);
+  }
+  // Particles.
+  const Particles& p = sim.particles;
+  w.vec(p.position); w.vec(p.velocity); w.vec(p.angular_velocity); w.vec(p.force); w.vec(p.torque);
+  w.vec(p.applied_force); w.vec(p.radius); w.vec(p.mass); w.vec(p.inertia); w.vec(p.material); w.vec(p.blocked);
+  w.vec(p.id);
+  // Touching pairs with their history and last forces.
+  std::vector<SavedPair> pairs;
+  const NeighborList& nl = sim.neighbors;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
+      const bool touching = k < sim.pair_results.touching.size() && sim.pair_results.touching[k];
+      if (!touching && norm2(nl.shear_force[k]) == 0.0) continue;
+      SavedPair s{static_cast<std::uint32_t>(i), nl.partner[k], nl.shear_force[k], {}, {}, {}, 0, 0, 0};
+      if (touching) {
+        s.force_on_j = sim.pair_results.force_on_j[k];
+        s.torque_i = sim.pair_results.torque_i[k];
+        s.torque_j = sim.pair_results.torque_j[k];
+        s.overlap = sim.pair_results.overlap[k];
+        s.normal_force = sim.pair_results.normal_force[k];
+        s.normal_stiffness = sim.pair_results.normal_stiffness[k];
+      }
+      pairs.push_back(s);
+    }
+  w.vec(pairs);
+  // Walls.
+  w.pod<std::uint64_t>(sim.walls.size());
+  for (const Wall& wall : sim.walls) {
+    w.pod(static_cast<std::int32_t>(wall.type));
+    w.str(wall.name);
+    w.pod(wall.material); w.pod(wall.point); w.pod(wall.normal); w.pod(wall.normal_velocity);
+    w.pod(wall.axis_x); w.pod(wall.axis_y); w.pod(wall.radius); w.pod(wall.radius_rate);
+    w.pod(wall.z_min); w.pod(wall.z_max);
+    w.pod(wall.force); w.pod(wall.normal_force_sum); w.pod(wall.stiffness_sum); w.pod(wall.contact_count);
+    std::vector<SavedWallContact> contacts;
+    for (std::size_t c = 0; c < wall.candidates.particle.size(); ++c) {
+      const bool touching = c < wall.contact_overlap.size() && wall.contact_overlap[c] > 0;
+      if (!touching && norm2(wall.candidates.shear_force[c]) == 0.0) continue;
+      contacts.push_back({wall.candidates.particle[c], wall.candidates.shear_force[c],
+                          touching ? wall.contact_force[c] : Vec3{}, touching ? wall.contact_normal_force[c] : 0.0,
+                          touching ? wall.contact_overlap[c] : 0.0, touching ? wall.contact_stiffness[c] : 0.0});
+    }
+    w.vec(contacts);
+  }
+  w.vec(extra);
+  const std::uint64_t checksum = fnv1a64(w.bytes().data(), w.bytes().size());
+  w.pod(checksum);
+  write_file_atomically(path, w.bytes());
+}
+
+void load_state(const std::string& path, Simulation& sim, std::vector<char>& extra) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("cannot read state {}: {}", path, std::strerror(errno)));
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto fail = [&](const std::string& why) { throw std::runtime_error(fmt::format("state {}: {}", path, why)); };
+  if (bytes.size() < sizeof(kMagic) + 4 + 8 || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
+    fail("not a grainlab state file");
+  std::uint64_t stored;
+  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
+  if (fnv1a64(bytes.data(), bytes.size() - 8) != stored) fail("checksum mismatch (corrupt or truncated file)");
+  try {
+    BinaryReader r(bytes.data(), bytes.size() - 8);
+    for (std::size_t i = 0; i < sizeof(kMagic); ++i) r.pod<char>();
+    const auto version = r.pod<std::uint32_t>();
+    if (version != kStateFormatVersion)
+      fail(fmt::format("format version {} is not supported (this grainlab reads version {})", version, kStateFormatVersion));
+    sim = Simulation{};
+    sim.settings.time_step = r.pod<double>();
+    sim.settings.local_damping = r.pod<double>();
+    sim.settings.gravity = r.pod<Vec3>();
+    sim.settings.skin = r.pod<double>();
+    sim.settings.contact_law = static_cast<ContactLaw>(r.pod<std::int32_t>());
+    sim.settings.wall_convention = static_cast<WallConvention>(r.pod<std::int32_t>());
+    sim.time = r.pod<double>();
+    sim.step = r.pod<std::uint64_t>();
+    const auto material_count = r.pod<std::uint64_t>();
+    if (material_count > 65535) fail("corrupt material table");
+    for (std::uint64_t i = 0; i < material_count; ++i) {
+      Material m;
+      m.name = r.str();
+      m.density = r.pod<double>(); m.shear_modulus = r.pod<double>(); m.poisson_ratio = r.pod<double>();
+      m.friction = r.pod<double>(); m.restitution = r.pod<double>(); m.normal_stiffness = r.pod<double>();
+      m.tangential_stiffness = r.pod<double>();
+      sim.materials.push_back(m);
+    }
+    Particles& p = sim.particles;
+    p.position = r.vec<Vec3>(); p.velocity = r.vec<Vec3>(); p.angular_velocity = r.vec<Vec3>();
+    p.force = r.vec<Vec3>(); p.torque = r.vec<Vec3>(); p.applied_force = r.vec<Vec3>();
+    p.radius = r.vec<double>(); p.mass = r.vec<double>(); p.inertia = r.vec<double>();
+    p.material = r.vec<std::uint16_t>(); p.blocked = r.vec<std::uint8_t>(); p.id = r.vec<std::uint32_t>();
+    const std::size_t n = p.radius.size();
+    for (auto size : {p.position.size(), p.velocity.size(), p.angular_velocity.size(), p.force.size(), p.torque.size(),
+                      p.applied_force.size(), p.mass.size(), p.inertia.size(), p.material.size(), p.blocked.size(), p.id.size()})
+      if (size != n) fail("inconsistent particle arrays");
+    for (auto m : p.material)
+      if (m >= material_count) fail("particle material index out of range");
+    const std::vector<SavedPair> pairs = r.vec<SavedPair>();
+    const auto wall_count = r.pod<std::uint64_t>();
+    if (wall_count > 1000) fail("corrupt wall table");
+    std::vector<std::vector<SavedWallContact>> wall_contacts;
+    for (std::uint64_t k = 0; k < wall_count; ++k) {
+      Wall w;
+      w.type = static_cast<WallType>(r.pod<std::int32_t>());
+      w.name = r.str();
+      w.material = r.pod<std::uint16_t>(); w.point = r.pod<Vec3>(); w.normal = r.pod<Vec3>();
+      w.normal_velocity = r.pod<double>(); w.axis_x = r.pod<double>(); w.axis_y = r.pod<double>();
+      w.radius = r.pod<double>(); w.radius_rate = r.pod<double>(); w.z_min = r.pod<double>(); w.z_max = r.pod<double>();
+      w.force = r.pod<Vec3>(); w.normal_force_sum = r.pod<double>(); w.stiffness_sum = r.pod<double>();
+      w.contact_count = r.pod<std::uint32_t>();
+      if (w.material >= material_count) fail("wall material index out of range");
+      sim.walls.push_back(w);
+      wall_contacts.push_back(r.vec<SavedWallContact>());
+    }
+    extra = r.vec<char>();
+    if (!r.at_end()) fail("unexpected trailing data");
+
+    // Rebuild the neighbour lists around the saved positions, then put history and the last
+    // forces back in place.
+    std::vector<Wall> saved_walls = sim.walls;
+    sim.initialize_without_forces();
+    for (std::size_t k = 0; k < sim.walls.size(); ++k) {  // keep the saved records (the servo reads them)
+      sim.walls[k].force = saved_walls[k].force;
+      sim.walls[k].normal_force_sum = saved_walls[k].normal_force_sum;
+      sim.walls[k].stiffness_sum = saved_walls[k].stiffness_sum;
+      sim.walls[k].contact_count = saved_walls[k].contact_count;
+    }
+    NeighborList& nl = sim.neighbors;
+    for (const SavedPair& s : pairs) {
+      if (s.i >= n || s.j >= n) fail("pair index out of range");
+      std::uint32_t k = nl.row_start[s.i];
+      while (k < nl.row_start[s.i + 1] && nl.partner[k] != s.j) ++k;
+      if (k == nl.row_start[s.i + 1]) fail("saved contact not found among neighbours");
+      nl.shear_force[k] = s.shear_force;
+      if (s.overlap > 0) {
+        sim.pair_results.force_on_j[k] = s.force_on_j;
+        sim.pair_results.torque_i[k] = s.torque_i;
+        sim.pair_results.torque_j[k] = s.torque_j;
+        sim.pair_results.overlap[k] = s.overlap;
+        sim.pair_results.normal_force[k] = s.normal_force;
+        sim.pair_results.normal_stiffness[k] = s.normal_stiffness;
+        sim.pair_results.touching[k] = 1;
+      }
+    }
+    for (std::size_t k = 0; k < sim.walls.size(); ++k) {
+      Wall& w = sim.walls[k];
+      std::size_t c = 0;
+      for (const SavedWallContact& s : wall_contacts[k]) {
+        while (c < w.candidates.particle.size() && w.candidates.particle[c] < s.particle) ++c;
+        if (c == w.candidates.particle.size() || w.candidates.particle[c] != s.particle)
+          fail("saved wall contact not found among wall candidates");
+        w.candidates.shear_force[c] = s.shear_force;
+        w.contact_force[c] = s.contact_force;
+        w.contact_normal_force[c] = s.normal_force;
+        w.contact_overlap[c] = s.overlap;
+        w.contact_stiffness[c] = s.stiffness;
+      }
+    }
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    if (what.rfind("state ", 0) == 0) throw;
+    fail(what);
+  }
+}
+
+}  // namespace grainlab

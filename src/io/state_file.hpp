@@ -1,0 +1,20 @@
+#pragma once
+// Complete saved state of a model: everything the next step depends on (particles, contact
+// history and the last forces, walls with their motion and records, settings, time, step),
+// plus an opaque block for the protocol layer (controller and stage state). Versioned,
+// checksummed (FNV-1a 64) and written atomically (temporary file, fsync, rename).
+#include <string>
+#include <vector>
+
+#include "engine/simulation.hpp"
+
+namespace grainlab {
+
+constexpr std::uint32_t kStateFormatVersion = 1;
+
+void save_state(const std::string& path, const Simulation& sim, const std::vector<char>& extra);
+// Rebuilds `sim` exactly as it was saved; throws std::runtime_error on a corrupt, truncated
+// or incompatible file, naming the path and the reason.
+void load_state(const std::string& path, Simulation& sim, std::vector<char>& extra);
+
+}  // namespace grainlab

@@ -1,0 +1,248 @@
+#include "lab/protocol.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+#include "io/toml_reader.hpp"
+
+namespace grainlab {
+
+const char* stage_type_name(StageType t) {
+  switch (t) {
+    case StageType::isotropic: return "isotropic";
+    case StageType::drained: return "drained";
+    case StageType::csd: return "csd";
+    case StageType::undrained: return "undrained";
+    case StageType::constant_p: return "constant_p";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr double kPa = 1e3;
+
+double positive_kpa(TableReader& t, const std::string& key) {
+  const double v = t.number(key);
+  if (!(v > 0)) t.fail(key, fmt::format("target stress must be > 0 kPa (got {})", v));
+  return v * kPa;
+}
+
+StageSpec read_stage(TableReader& t, std::size_t index) {
+  StageSpec s;
+  const std::string type = t.choice("type", {"isotropic", "drained", "csd", "undrained", "constant_p"}, "");
+  s.type = type == "isotropic" ? StageType::isotropic
+           : type == "drained" ? StageType::drained
+           : type == "csd"     ? StageType::csd
+           : type == "undrained" ? StageType::undrained
+                                 : StageType::constant_p;
+  s.name = t.string("name", fmt::format("{}{}", type, index));
+  s.save_state = t.string("save_state", "");
+  const bool strain_driven = s.type == StageType::drained || s.type == StageType::undrained || s.type == StageType::constant_p;
+  if (strain_driven) {
+    s.axial_strain_rate = t.number("axial_strain_rate");
+    if (!(s.axial_strain_rate > 0)) t.fail("axial_strain_rate", fmt::format("must be > 0 1/s (compression) (got {})", s.axial_strain_rate));
+  }
+  if (s.type == StageType::isotropic) s.mean_stress = positive_kpa(t, "p_kPa");
+  if (s.type == StageType::constant_p && t.has("p_kPa")) s.mean_stress = positive_kpa(t, "p_kPa");
+  if (s.type == StageType::drained && t.has("confining_kPa")) s.confining_stress = positive_kpa(t, "confining_kPa");
+  if (s.type == StageType::csd) {
+    const std::string mode = t.choice("csd_mode", {"radial_strain", "mean_stress_ramp"}, "radial_strain");
+    s.csd_mode = mode == "radial_strain" ? CsdMode::radial_strain : CsdMode::mean_stress_ramp;
+    if (s.csd_mode == CsdMode::radial_strain) {
+      s.radial_expansion_rate = t.number("radial_expansion_rate");
+      if (!(s.radial_expansion_rate > 0)) t.fail("radial_expansion_rate", fmt::format("must be > 0 1/s (outward) (got {})", s.radial_expansion_rate));
+    } else {
+      s.mean_stress_rate = t.number("mean_stress_rate_kPa_s") * kPa;
+      if (!(s.mean_stress_rate > 0)) t.fail("mean_stress_rate_kPa_s", "must be > 0 (p' decreases at this rate)");
+    }
+    if (t.has("q_kPa")) s.held_q = positive_kpa(t, "q_kPa");
+  }
+
+  auto stop = t.table("stop");
+  if (!stop) t.fail("stop", "missing [stages.stop]: a stage needs at least one stop condition");
+  StopConditions& c = s.stop;
+  if (stop->has("q_kPa")) c.q_at_least = positive_kpa(*stop, "q_kPa");
+  if (stop->has("q_below_fraction")) {
+    c.q_below_fraction = stop->number("q_below_fraction");
+    stop->require_range("q_below_fraction", *c.q_below_fraction, 0.0, 1.0, true, true);
+  }
+  if (stop->has("axial_strain")) {
+    c.axial_strain = stop->number("axial_strain");
+    stop->require_positive("axial_strain", *c.axial_strain);
+  }
+  if (stop->has("p_kPa_below")) c.mean_stress_below = positive_kpa(*stop, "p_kPa_below");
+  if (stop->has("time_s")) {
+    c.time = stop->number("time_s");
+    stop->require_positive("time_s", *c.time);
+  }
+  if (stop->has("max_steps")) {
+    const auto n = stop->integer("max_steps");
+    if (n <= 0) stop->fail("max_steps", "must be > 0");
+    c.max_steps = static_cast<std::uint64_t>(n);
+  }
+  c.equilibrium = stop->boolean("equilibrium", false);
+  // Conditions that cannot be met by this kind of stage.
+  auto impossible = [&](const std::string& key, const std::string& why) {
+    stop->fail(key, fmt::format("cannot be met in a {} stage: {}", type, why));
+  };
+  if (c.q_at_least && s.type == StageType::isotropic) impossible("q_kPa", "q stays zero under isotropic loading");
+  if (c.q_at_least && s.type == StageType::csd) impossible("q_kPa", "q is held constant (use q_below_fraction)");
+  if (c.q_below_fraction && s.type != StageType::csd) impossible("q_below_fraction", "only a CSD stage holds q");
+  if (c.equilibrium && s.type != StageType::isotropic) impossible("equilibrium", "the specimen is being sheared");
+  if (c.axial_strain && s.type == StageType::isotropic) impossible("axial_strain", "use equilibrium or time_s");
+  if (c.mean_stress_below && s.type == StageType::drained) impossible("p_kPa_below", "drained compression raises p'");
+  if (c.mean_stress_below && s.type == StageType::constant_p) impossible("p_kPa_below", "p' is held constant");
+  if (!c.q_at_least && !c.q_below_fraction && !c.axial_strain && !c.mean_stress_below && !c.time && !c.max_steps &&
+      !c.equilibrium)
+    t.fail("stop", "no stop condition given: the stage would never end");
+  stop->reject_unknown_keys();
+  t.reject_unknown_keys();
+  return s;
+}
+
+Material read_grain(TableReader& t) {
+  Material m;
+  m.name = t.string("name", "grain");
+  m.density = t.number("density", 2650.0);
+  t.require_positive("density", m.density);
+  m.shear_modulus = t.number("shear_modulus", 12e9);
+  t.require_positive("shear_modulus", m.shear_modulus);
+  m.poisson_ratio = t.number("poisson_ratio", 0.15);
+  t.require_range("poisson_ratio", m.poisson_ratio, -1.0, 0.5, true, true);
+  m.friction = t.number("friction", 0.3);
+  t.require_non_negative("friction", m.friction);
+  t.reject_unknown_keys();
+  return m;
+}
+
+SpecimenSpec read_specimen(TableReader& t) {
+  SpecimenSpec s;
+  const bool by_count = t.has("particles"), by_diameter = t.has("diameter_mm");
+  if (by_count == by_diameter) t.fail(by_count ? "diameter_mm" : "particles", "give exactly one of 'particles' or 'diameter_mm'");
+  if (by_count) {
+    const auto n = t.integer("particles");
+    if (n < 10 || n > 50'000'000) t.fail("particles", fmt::format("must be in [10, 5e7] (got {})", n));
+    s.particle_count = static_cast<std::size_t>(n);
+  } else {
+    s.diameter = t.number("diameter_mm") * 1e-3;
+    t.require_positive("diameter_mm", s.diameter);
+  }
+  s.height_to_diameter = t.number("height_to_diameter", 2.0);
+  t.require_range("height_to_diameter", s.height_to_diameter, 0.25, 10.0, false, false);
+  if (t.has("grading_diameter_mm") || t.has("grading_passing_percent")) {
+    GradingCurve g;
+    for (double d : t.numbers("grading_diameter_mm")) g.diameter.push_back(d * 1e-3);
+    for (double p : t.numbers("grading_passing_percent")) g.passing_fraction.push_back(p / 100.0);
+    if (const std::string why = g.validate(); !why.empty()) t.fail("grading_passing_percent", "grading curve " + why);
+    s.grading = g;
+  }
+  s.min_diameter_ratio = t.number("min_diameter_ratio", 10.0);
+  t.require_positive("min_diameter_ratio", s.min_diameter_ratio);
+  s.allow_small_diameter_ratio = t.boolean("allow_small_diameter_ratio", false);
+  const auto seed = t.integer("seed", 1);
+  if (seed < 0) t.fail("seed", "must be >= 0");
+  s.seed = static_cast<std::uint64_t>(seed);
+  s.confining_stress = positive_kpa(t, "p0_kPa");
+  if (t.has("target_void_ratio")) {
+    s.target_void_ratio = t.number("target_void_ratio");
+    t.require_range("target_void_ratio", *s.target_void_ratio, 0.2, 2.0, false, false);
+  }
+  s.target_is_interior = t.choice("void_ratio_definition", {"chamber", "interior"}, "chamber") == "interior";
+  s.void_ratio_tolerance = t.number("void_ratio_tolerance", 0.003);
+  t.require_positive("void_ratio_tolerance", s.void_ratio_tolerance);
+  if (t.has("compaction_friction")) {
+    s.compaction_friction = t.number("compaction_friction");
+    t.require_non_negative("compaction_friction", *s.compaction_friction);
+    if (s.target_void_ratio) t.fail("compaction_friction", "give either target_void_ratio (friction searched) or compaction_friction");
+  }
+  s.max_trials = static_cast<int>(t.integer("max_trials", 8));
+  if (s.max_trials < 2) t.fail("max_trials", "must be >= 2");
+  const auto growth = t.integer("growth_steps", 4000);
+  if (growth < 100) t.fail("growth_steps", "must be >= 100");
+  s.growth_steps = static_cast<std::uint64_t>(growth);
+  s.stress_tolerance = t.number("stress_tolerance", 0.005);
+  t.require_range("stress_tolerance", s.stress_tolerance, 0.0, 0.2, true, false);
+  s.unbalanced_force_limit = t.number("unbalanced_force_limit", 0.01);
+  t.require_range("unbalanced_force_limit", s.unbalanced_force_limit, 0.0, 1.0, true, false);
+  s.compaction_unbalanced_force_limit = t.number("compaction_unbalanced_force_limit", 0.05);
+  t.require_range("compaction_unbalanced_force_limit", s.compaction_unbalanced_force_limit, 0.0, 1.0, true, false);
+  s.compaction_damping = t.number("compaction_damping", 0.7);
+  t.require_range("compaction_damping", s.compaction_damping, 0.0, 1.0, false, true);
+  t.reject_unknown_keys();
+  return s;
+}
+
+ServoSettings read_servo(TableReader& t, ServoSettings s) {
+  s.gain_factor = t.number("gain_factor", s.gain_factor);
+  t.require_range("gain_factor", s.gain_factor, 0.0, 1.0, true, false);
+  s.max_strain_rate = t.number("max_strain_rate", s.max_strain_rate);
+  t.require_positive("max_strain_rate", s.max_strain_rate);
+  t.reject_unknown_keys();
+  return s;
+}
+
+}  // namespace
+
+ProtocolSpec load_protocol(const std::string& file) {
+  const toml::table root_table = parse_toml_file(file);
+  TableReader root(root_table, file, "");
+  ProtocolSpec p;
+  p.file = file;
+  if (auto t = root.table("simulation")) {
+    p.time_step_factor = t->number("time_step_factor", 0.25);
+    t->require_range("time_step_factor", p.time_step_factor, 0.0, 1.0, true, false);
+    p.local_damping = t->number("local_damping", 0.1);
+    t->require_range("local_damping", p.local_damping, 0.0, 1.0, false, true);
+    p.density_scaling = t->number("density_scaling", 1.0);
+    t->require_range("density_scaling", p.density_scaling, 1.0, 1e12, false, false);
+    p.threads = static_cast<int>(t->integer("threads", 0));
+    if (p.threads < 0) t->fail("threads", "must be >= 0 (0 = all cores)");
+    p.inertial_number_limit = t->number("inertial_number_limit", 1e-3);
+    t->require_positive("inertial_number_limit", p.inertial_number_limit);
+    t->reject_unknown_keys();
+  }
+  if (auto t = root.table("material")) p.grain = read_grain(*t);
+  else p.grain = Material{"grain", 2650.0, 12e9, 0.15, 0.3};
+  p.wall = p.grain;
+  p.wall.name = "wall";
+  p.wall.friction = 0.0;  // frictionless rigid walls (PFC triaxial practice; physics.md §4.2)
+  if (auto t = root.table("wall_material")) {
+    p.wall.shear_modulus = t->number("shear_modulus", p.grain.shear_modulus);
+    t->require_positive("shear_modulus", p.wall.shear_modulus);
+    p.wall.poisson_ratio = t->number("poisson_ratio", p.grain.poisson_ratio);
+    t->require_range("poisson_ratio", p.wall.poisson_ratio, -1.0, 0.5, true, true);
+    p.wall.friction = t->number("friction", 0.0);
+    t->require_non_negative("friction", p.wall.friction);
+    t->reject_unknown_keys();
+  }
+  if (auto t = root.table("servo")) p.servo = read_servo(*t, p.servo);
+  const bool has_specimen = root.has("specimen"), has_start = root.has("start");
+  if (has_specimen == has_start)
+    root.fail(has_start ? "start" : "specimen", "give exactly one of [specimen] (prepare a new one) or [start] (saved state)");
+  if (auto t = root.table("specimen")) {
+    p.specimen = read_specimen(*t);
+  }
+  if (auto t = root.table("compaction_servo")) p.preparation_servo = read_servo(*t, p.preparation_servo);
+  if (auto t = root.table("start")) {
+    p.start_state = t->string("state");
+    t->reject_unknown_keys();
+  }
+  std::size_t index = 0;
+  for (auto& st : root.tables("stages")) p.stages.push_back(read_stage(st, index++));
+  if (auto t = root.table("output")) {
+    const auto every = t->integer("every", 1000);
+    if (every <= 0) t->fail("every", "must be > 0 steps");
+    p.output_every = static_cast<std::uint64_t>(every);
+    const auto check = t->integer("check_every", 10);
+    if (check <= 0) t->fail("check_every", "must be > 0 steps");
+    p.check_every = static_cast<std::uint64_t>(check);
+    p.progress_seconds = t->number("progress_seconds", 2.0);
+    t->require_positive("progress_seconds", p.progress_seconds);
+    t->reject_unknown_keys();
+  }
+  root.reject_unknown_keys();
+  return p;
+}
+
+}  // namespace grainlab

@@ -1,0 +1,575 @@
+#include "lab/triaxial_test.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+
+#include "integrate/time_step.hpp"
+#include "io/binary_io.hpp"
+#include "io/run_output.hpp"
+#include "io/state_file.hpp"
+#include "io/toml_reader.hpp"
+#include "measure/fabric.hpp"
+
+namespace grainlab {
+
+namespace {
+
+constexpr double kPa = 1e3;
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Lab state serialisation
+
+std::vector<char> LabState::serialize() const {
+  BinaryWriter w;
+  w.pod<std::uint32_t>(1);  // lab block version
+  w.pod<std::uint64_t>(cell.bottom); w.pod<std::uint64_t>(cell.top); w.pod<std::uint64_t>(cell.lateral);
+  w.pod(reference_height); w.pod(reference_radius); w.pod(mean_diameter); w.pod(max_diameter);
+  w.pod(density_scaling); w.pod(grain_friction); w.pod(random_state);
+  return w.bytes();
+}
+
+LabState LabState::deserialize(const std::vector<char>& bytes) {
+  BinaryReader r(bytes.data(), bytes.size());
+  if (r.pod<std::uint32_t>() != 1) throw std::runtime_error("state: unsupported triaxial block version");
+  LabState s;
+  s.cell.bottom = r.pod<std::uint64_t>(); s.cell.top = r.pod<std::uint64_t>(); s.cell.lateral = r.pod<std::uint64_t>();
+  s.reference_height = r.pod<double>(); s.reference_radius = r.pod<double>();
+  s.mean_diameter = r.pod<double>(); s.max_diameter = r.pod<double>();
+  s.density_scaling = r.pod<double>(); s.grain_friction = r.pod<double>(); s.random_state = r.pod<std::uint64_t>();
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// series.csv
+
+class SeriesWriter {
+ public:
+  explicit SeriesWriter(const std::string& path)
+      : csv_(path,
+             "time_s,step,stage,stage_index,axial_strain,radial_strain,volumetric_strain,stage_axial_strain,"
+             "void_ratio,void_ratio_interior,height_m,radius_m,"
+             "sxx_contacts_kPa,syy_contacts_kPa,szz_contacts_kPa,sxy_contacts_kPa,sxz_contacts_kPa,syz_contacts_kPa,"
+             "p_contacts_kPa,q_contacts_kPa,eta_contacts,p_all_contacts_kPa,q_all_contacts_kPa,"
+             "sigma_axial_top_kPa,sigma_axial_bottom_kPa,sigma_radial_kPa,p_walls_kPa,q_walls_kPa,eta_walls,"
+             "unbalanced_force_ratio,kinetic_energy_J,time_step_s,inertial_number,coordination,"
+             "particle_contacts,wall_contacts") {}
+  void row(const Simulation& sim, const LabState& lab, const TriaxialMeasures& m, const std::string& stage,
+           std::size_t stage_index, double stage_axial_strain, double inertial_number) {
+    const double ea = 1.0 - m.height / lab.reference_height;   // (H0 - H)/H0, compression +
+    const double er = 1.0 - m.radius / lab.reference_radius;   // (R0 - R)/R0
+    const double ev = 1.0 - (m.height * m.radius * m.radius) /
+                                (lab.reference_height * lab.reference_radius * lab.reference_radius);
+    const auto& s = m.stress_contacts;
+    auto eta = [](const StressInvariants& i) { return i.mean != 0 ? i.deviator / i.mean : 0.0; };
+    csv_.row(fmt::format(
+        "{:.9e},{},{},{},{:.9e},{:.9e},{:.9e},{:.9e},{:.6f},{:.6f},{:.9e},{:.9e},"
+        "{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},"
+        "{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6e},{:.6e},{:.6e},{:.6e},{:.5f},{},{}",
+        sim.time, sim.step, stage, stage_index, ea, er, ev, stage_axial_strain, m.void_ratio_chamber,
+        m.void_ratio_interior, m.height, m.radius, s(0, 0) / kPa, s(1, 1) / kPa, s(2, 2) / kPa, s(0, 1) / kPa,
+        s(0, 2) / kPa, s(1, 2) / kPa, m.contacts.mean / kPa, m.contacts.deviator / kPa, eta(m.contacts),
+        m.all_contacts.mean / kPa, m.all_contacts.deviator / kPa, m.axial_stress_top / kPa,
+        m.axial_stress_bottom / kPa, m.walls.radial / kPa, m.walls.mean / kPa, m.walls.deviator / kPa, eta(m.walls),
+        m.unbalanced_force_ratio, m.kinetic_energy, sim.settings.time_step, inertial_number, m.coordination,
+        m.particle_contacts, m.wall_contacts));
+  }
+  void flush() { csv_.flush(); }
+
+ private:
+  CsvWriter csv_;
+};
+
+// ---------------------------------------------------------------------------------------------
+
+TriaxialTest::TriaxialTest(ProtocolSpec spec, std::string output_directory)
+    : spec_(std::move(spec)), dir_(std::move(output_directory)) {}
+
+TriaxialTest::~TriaxialTest() = default;
+
+TriaxialMeasures TriaxialTest::measure() const { return measure_triaxial(sim, lab.cell, lab.max_diameter); }
+
+void TriaxialTest::save(const std::string& path) const { save_state(path, sim, lab.serialize()); }
+
+void TriaxialTest::load_start_state(const std::string& path) {
+  std::vector<char> extra;
+  load_state(path, sim, extra);
+  lab = LabState::deserialize(extra);
+  if (spec_.threads > 0) omp_set_num_threads(spec_.threads);
+}
+
+// Radius of the full-size particles is kept in `final_radius`; mass is that of the full size.
+void TriaxialTest::prepare() {
+  const SpecimenSpec& s = *spec_.specimen;
+  const auto start = Clock::now();
+  Random random{s.seed};
+  const double void_ratio_for_size = s.target_void_ratio.value_or(0.6);
+
+  // 1. Particle sizes from the grading curve.
+  std::vector<double> diameters;
+  if (s.particle_count > 0) {
+    diameters = s.grading.sample(s.particle_count, random);
+  } else {
+    const double volume = M_PI / 4 * s.diameter * s.diameter * s.height_to_diameter * s.diameter;
+    const double solid = volume / (1 + void_ratio_for_size);
+    double sum = 0.0;
+    while (sum < solid) {
+      const double d = s.grading.sample(1, random)[0];
+      diameters.push_back(d);
+      sum += M_PI / 6 * d * d * d;
+    }
+  }
+  std::sort(diameters.begin(), diameters.end(), std::greater<>());
+  double solid_volume = 0.0, diameter_sum = 0.0;
+  for (double d : diameters) solid_volume += M_PI / 6 * d * d * d, diameter_sum += d;
+  const double d_max = diameters.front(), d_min = diameters.back();
+  lab.mean_diameter = diameter_sum / diameters.size();
+  lab.max_diameter = d_max;
+  // Specimen at p'0: pi/4 D^2 (H/D) D = V_s (1 + e).
+  const double diameter = std::cbrt(4 * solid_volume * (1 + void_ratio_for_size) / (M_PI * s.height_to_diameter));
+  const double ratio = diameter / d_max;
+  if (ratio < s.min_diameter_ratio && !s.allow_small_diameter_ratio)
+    throw ConfigError(fmt::format(
+        "{}: key 'specimen.{}': the specimen diameter would be {:.3f} mm = {:.2f} d_max (d_max = {:.3f} mm), below the "
+        "criterion D/d_max >= {} (Head 1994, the paper); use more particles or a narrower grading, or set "
+        "specimen.allow_small_diameter_ratio = true",
+        spec_.file, s.particle_count > 0 ? "particles" : "diameter_mm", diameter * 1e3, ratio, d_max * 1e3,
+        s.min_diameter_ratio));
+  preparation_report_["particles"] = diameters.size();
+  preparation_report_["diameter_ratio_D_over_dmax"] = ratio;
+  preparation_report_["d_max_m"] = d_max;
+  preparation_report_["d_min_m"] = d_min;
+  preparation_report_["d_mean_m"] = lab.mean_diameter;
+
+  // 2. Random non-overlapping cloud: full-size solid fraction 0.5 in the container, particles
+  //    placed at 0.8 of their size (solid fraction 0.26), then the cloud and the container are
+  //    compressed affinely to full size (equivalent to PFC's radius expansion), frictionless.
+  const double phi_target = 1.0 / (1.0 + void_ratio_for_size);
+  const double scale_loose = std::cbrt(phi_target / 0.5);
+  const double placement_scale = 1.25;
+  const double radius_c = 0.5 * diameter * scale_loose * placement_scale;
+  const double height_c = s.height_to_diameter * diameter * scale_loose * placement_scale;
+
+  sim = Simulation{};
+  Material prep_grain = spec_.grain;
+  prep_grain.friction = 0.0;
+  sim.materials = {prep_grain, spec_.wall};
+  lab.grain_friction = spec_.grain.friction;
+  lab.density_scaling = spec_.density_scaling;
+  lab.cell = TriaxialCell::create(sim, radius_c, 0.0, height_c, 1);
+  {
+    // Uniform grid for the overlap test; cell edge = d_max.
+    const int nxy = std::max(1, static_cast<int>(2 * radius_c / d_max));
+    const int nz = std::max(1, static_cast<int>(height_c / d_max));
+    std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(nxy) * nxy * nz);
+    auto cell_of = [&](const Vec3& x, int& i, int& j, int& k) {
+      i = std::clamp(static_cast<int>((x.x + radius_c) / (2 * radius_c) * nxy), 0, nxy - 1);
+      j = std::clamp(static_cast<int>((x.y + radius_c) / (2 * radius_c) * nxy), 0, nxy - 1);
+      k = std::clamp(static_cast<int>(x.z / height_c * nz), 0, nz - 1);
+    };
+    for (double d : diameters) {
+      const double r = 0.5 * d;
+      bool placed = false;
+      for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
+        const double rx = (2 * random.uniform() - 1) * (radius_c - r), ry = (2 * random.uniform() - 1) * (radius_c - r);
+        if (rx * rx + ry * ry > (radius_c - r) * (radius_c - r)) continue;
+        const Vec3 x{rx, ry, r + random.uniform() * (height_c - 2 * r)};
+        int ci, cj, ck;
+        cell_of(x, ci, cj, ck);
+        bool free = true;
+        for (int k = std::max(0, ck - 1); k <= std::min(nz - 1, ck + 1) && free; ++k)
+          for (int j = std::max(0, cj - 1); j <= std::min(nxy - 1, cj + 1) && free; ++j)
+            for (int i = std::max(0, ci - 1); i <= std::min(nxy - 1, ci + 1) && free; ++i)
+              for (std::uint32_t q : grid[(static_cast<std::size_t>(k) * nxy + j) * nxy + i]) {
+                const double reach = r + sim.particles.radius[q];
+                if (norm2(sim.particles.position[q] - x) < reach * reach) { free = false; break; }
+              }
+        if (!free) continue;
+        grid[(static_cast<std::size_t>(ck) * nxy + cj) * nxy + ci].push_back(static_cast<std::uint32_t>(sim.particles.size()));
+        sim.particles.add(x, r, {}, {}, 0, spec_.grain.density);
+        placed = true;
+      }
+      if (!placed) throw std::runtime_error("specimen generation: could not place a particle without overlap");
+    }
+  }
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) {  // density (mass) scaling, off by default
+    sim.particles.mass[i] *= spec_.density_scaling;
+    sim.particles.inertia[i] *= spec_.density_scaling;
+  }
+  sim.settings.time_step = spec_.time_step_factor * rayleigh_time_step(0.5 * d_min, spec_.grain.density * spec_.density_scaling,
+                                                                     spec_.grain.shear_modulus, spec_.grain.poisson_ratio);
+  sim.settings.local_damping = spec_.local_damping;
+  sim.settings.skin = 0.2 * (0.5 * d_min);
+  sim.settings.threads = spec_.threads;
+  sim.initialize();
+
+  // Affine compression of the cloud and the container by 1/placement_scale.
+  const std::uint64_t growth_steps = s.growth_steps;
+  const double factor_per_step = std::pow(1.0 / placement_scale, 1.0 / static_cast<double>(growth_steps));
+  for (std::uint64_t k = 0; k < growth_steps; ++k) {
+    const double z_mid = 0.5 * (sim.walls[lab.cell.bottom].point.z + sim.walls[lab.cell.top].point.z);
+    for (Vec3& x : sim.particles.position) {
+      x.x *= factor_per_step;
+      x.y *= factor_per_step;
+      x.z = z_mid + (x.z - z_mid) * factor_per_step;
+    }
+    const double dt = sim.settings.time_step;
+    const double half_height = 0.5 * lab.cell.height(sim);
+    sim.walls[lab.cell.bottom].normal_velocity = half_height * (1 - factor_per_step) / dt;
+    sim.walls[lab.cell.top].normal_velocity = half_height * (1 - factor_per_step) / dt;
+    sim.walls[lab.cell.lateral].radius_rate = -lab.cell.radius(sim) * (1 - factor_per_step) / dt;
+    sim.advance();
+  }
+  for (Wall& w : sim.walls) w.normal_velocity = w.radius_rate = 0.0;
+  const Simulation grown = sim;
+  const std::uint64_t growth_total = sim.step;
+
+  // 3. Isotropic compaction to p'0 with a compaction friction; friction search for a target e0.
+  auto e_of = [&](const PreparationTrial& t) { return s.target_is_interior ? t.void_ratio_interior : t.void_ratio_chamber; };
+  Simulation best;
+  PreparationTrial best_trial{};
+  double best_error = INFINITY;
+  auto trial = [&](double friction) {
+    Simulation result;
+    PreparationTrial t{};
+    run_compaction_trial(grown, friction, result, t);
+    trials.push_back(t);
+    if (!quiet)
+      fmt::print("  compaction trial {}: friction {:.4f} -> e = {:.4f} (chamber), {:.4f} (interior), {} steps, {:.1f} s\n",
+                  trials.size(), friction, t.void_ratio_chamber, t.void_ratio_interior, t.steps, t.wall_seconds);
+    const double error = s.target_void_ratio ? std::abs(e_of(t) - *s.target_void_ratio) : 0.0;
+    if (error < best_error) best_error = error, best = result, best_trial = t;
+    return e_of(t);
+  };
+  if (!s.target_void_ratio) {
+    trial(s.compaction_friction.value_or(spec_.grain.friction));
+  } else {
+    const double target = *s.target_void_ratio, tol = s.void_ratio_tolerance;
+    double mu_lo = 0.0, mu_hi = spec_.grain.friction;
+    double e_lo = trial(mu_lo);  // densest this preparer reaches
+    if (std::abs(e_lo - target) > tol) {
+      if (target < e_lo)
+        throw ConfigError(fmt::format(
+            "{}: key 'specimen.target_void_ratio': e0 = {} is not reachable: the densest specimen (frictionless "
+            "compaction) has e = {:.4f} ({} void ratio) at p'0 = {} kPa",
+            spec_.file, target, e_lo, s.target_is_interior ? "interior" : "chamber", s.confining_stress / kPa));
+      double e_hi = trial(mu_hi);  // loosest: compaction at the test friction
+      if (std::abs(e_hi - target) > tol) {
+        if (target > e_hi)
+          throw ConfigError(fmt::format(
+              "{}: key 'specimen.target_void_ratio': e0 = {} is not reachable: the loosest specimen (compaction at the "
+              "test friction {}) has e = {:.4f} at p'0 = {} kPa",
+              spec_.file, target, mu_hi, e_hi, s.confining_stress / kPa));
+        // Regula falsi (Illinois variant) on e(mu) = target.
+        int side = 0;
+        bool reached = false;
+        while (static_cast<int>(trials.size()) < s.max_trials) {
+          const double mu = mu_lo + (target - e_lo) * (mu_hi - mu_lo) / (e_hi - e_lo);
+          const double e = trial(mu);
+          if (std::abs(e - target) <= tol) { reached = true; break; }
+          if (e < target) {
+            mu_lo = mu, e_lo = e;
+            if (side == -1) e_hi = target + 0.5 * (e_hi - target);
+            side = -1;
+          } else {
+            mu_hi = mu, e_hi = e;
+            if (side == 1) e_lo = target + 0.5 * (e_lo - target);
+            side = 1;
+          }
+        }
+        if (!reached)
+          throw ConfigError(fmt::format(
+              "{}: key 'specimen.target_void_ratio': e0 = {} not reached within max_trials = {} (closest e = {:.4f} "
+              "at compaction friction {:.4f}); raise specimen.max_trials or void_ratio_tolerance",
+              spec_.file, target, s.max_trials, e_of(best_trial), best_trial.compaction_friction));
+      }
+    }
+  }
+  sim = std::move(best);
+  lab.reference_height = lab.cell.height(sim);
+  lab.reference_radius = lab.cell.radius(sim);
+  lab.random_state = random.state;
+  const Fabric fabric = measure_fabric(sim);
+  const TriaxialMeasures m = measure();
+  preparation_report_["growth_steps"] = growth_total;
+  preparation_report_["time_step_s"] = sim.settings.time_step;
+  preparation_report_["trials"] = nlohmann::json::array();
+  for (const auto& t : trials)
+    preparation_report_["trials"].push_back({{"compaction_friction", t.compaction_friction},
+                                             {"void_ratio_chamber", t.void_ratio_chamber},
+                                             {"void_ratio_interior", t.void_ratio_interior},
+                                             {"steps", t.steps},
+                                             {"wall_seconds", t.wall_seconds}});
+  preparation_report_["compaction_friction"] = best_trial.compaction_friction;
+  preparation_report_["void_ratio_chamber"] = m.void_ratio_chamber;
+  preparation_report_["void_ratio_interior"] = m.void_ratio_interior;
+  preparation_report_["target_void_ratio"] = s.target_void_ratio ? nlohmann::json(*s.target_void_ratio) : nlohmann::json();
+  preparation_report_["target_definition"] = s.target_is_interior ? "interior" : "chamber";
+  preparation_report_["deviatoric_fabric"] = fabric.deviatoric;
+  preparation_report_["p_walls_kPa"] = m.walls.mean / kPa;
+  preparation_report_["p_contacts_kPa"] = m.contacts.mean / kPa;
+  preparation_report_["p_all_contacts_kPa"] = m.all_contacts.mean / kPa;
+  preparation_report_["coordination"] = m.coordination;
+  preparation_report_["specimen_diameter_m"] = 2 * m.radius;
+  preparation_report_["specimen_height_m"] = m.height;
+  preparation_report_["wall_seconds"] = seconds_since(start);
+  if (!quiet)
+    fmt::print("prepared: {} particles, D = {:.3f} mm, H = {:.3f} mm, e0 = {:.4f} (chamber) / {:.4f} (interior), "
+               "p' = {:.1f} kPa (walls), Phi_d = {:.4f}, {} trials, {:.1f} s\n",
+               sim.particles.size(), 2e3 * m.radius, 1e3 * m.height, m.void_ratio_chamber, m.void_ratio_interior,
+               m.walls.mean / kPa, fabric.deviatoric, trials.size(), seconds_since(start));
+}
+
+double TriaxialTest::run_compaction_trial(const Simulation& grown, double friction, Simulation& out,
+                                          PreparationTrial& trial) {
+  const auto start = Clock::now();
+  Simulation keep = std::move(sim);
+  sim = grown;
+  const std::uint64_t step0 = sim.step;
+  sim.materials[0].friction = friction;
+  sim.refresh_contact_properties();
+  sim.settings.local_damping = spec_.specimen->compaction_damping;
+  StageSpec compaction;
+  compaction.name = "compaction";
+  compaction.type = StageType::isotropic;
+  compaction.mean_stress = spec_.specimen->confining_stress;
+  compaction.stop.equilibrium = true;
+  const ServoSettings servo = spec_.servo;
+  spec_.servo = spec_.preparation_servo;
+  run_stage(compaction, 0);
+  // Restore the test friction and re-equilibrate under the same stress (the usual practice).
+  sim.materials[0].friction = lab.grain_friction;
+  sim.refresh_contact_properties();
+  sim.settings.local_damping = spec_.local_damping;
+  compaction.name = "re-equilibration";
+  run_stage(compaction, 0);
+  spec_.servo = servo;
+  const TriaxialMeasures m = measure();
+  trial = {friction, m.void_ratio_chamber, m.void_ratio_interior, sim.step - step0, seconds_since(start)};
+  out = std::move(sim);
+  sim = std::move(keep);
+  return m.void_ratio_chamber;
+}
+
+StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index) {
+  StageResult result;
+  result.name = stage.name;
+  result.type = stage_type_name(stage.type);
+  const auto start = Clock::now();
+  const double t0 = sim.time;
+  const std::uint64_t step0 = sim.step;
+  const TriaxialCell& cell = lab.cell;
+  const double height0 = cell.height(sim), volume0 = cell.volume(sim);
+  const double p0 = (cell.axial_stress(sim) + 2 * cell.radial_stress(sim)) / 3;
+  const double confining = stage.confining_stress.value_or(cell.radial_stress(sim));
+  const double held_q = stage.held_q.value_or(cell.axial_stress(sim) - cell.radial_stress(sim));
+  const double mean_target = stage.mean_stress.value_or(p0);
+  result.held_q = held_q;
+  const double density = spec_.grain.density * lab.density_scaling;
+
+  DirectionDrive axial, radial;
+  bool warned_inertia = false;
+  double last_progress = 0.0, last_strain = 0.0, last_time = sim.time;
+  int calm_checks = 0;
+  for (;;) {
+    // Stage law: the targets of the two directions for the next step (wall stresses control).
+    const double sigma_a = cell.axial_stress(sim), sigma_r = cell.radial_stress(sim);
+    const double stage_time = sim.time - t0;
+    switch (stage.type) {
+      case StageType::isotropic:
+        axial = {DriveMode::stress, mean_target, 0.0};
+        radial = {DriveMode::stress, mean_target, 0.0};
+        break;
+      case StageType::drained:
+        axial = {DriveMode::strain_rate, 0.0, stage.axial_strain_rate};
+        radial = {DriveMode::stress, confining, 0.0};
+        break;
+      case StageType::undrained:
+        axial = {DriveMode::strain_rate, 0.0, stage.axial_strain_rate};
+        radial = {DriveMode::constant_volume, 0.0, 0.0};
+        break;
+      case StageType::constant_p:
+        axial = {DriveMode::strain_rate, 0.0, stage.axial_strain_rate};
+        radial = {DriveMode::stress, std::max(0.5 * (3 * mean_target - sigma_a), 0.0), 0.0};
+        break;
+      case StageType::csd:
+        if (stage.csd_mode == CsdMode::radial_strain) {
+          // Radial wall moved outward at a set strain rate; the axial servo holds q (physics.md §4.3).
+          radial = {DriveMode::strain_rate, 0.0, -stage.radial_expansion_rate};
+          axial = {DriveMode::stress, sigma_r + held_q, 0.0};
+        } else {
+          // p' ramped down at a set rate with both directions servoed at constant q.
+          const double p_target = p0 - stage.mean_stress_rate * stage_time;
+          radial = {DriveMode::stress, std::max(p_target - held_q / 3, 0.0), 0.0};
+          axial = {DriveMode::stress, std::max(p_target + 2 * held_q / 3, 0.0), 0.0};
+        }
+        break;
+    }
+    apply_drive(sim, cell, axial, radial, spec_.servo, volume0);
+    sim.advance();
+    const std::uint64_t stage_steps = sim.step - step0;
+    const double stage_axial_strain = 1.0 - cell.height(sim) / height0;
+
+    if (series_ && sim.step % spec_.output_every == 0) {
+      const TriaxialMeasures m = measure();
+      const double strain_rate = std::abs(stage_axial_strain - last_strain) / std::max(sim.time - last_time, 1e-300);
+      const double rate = std::max(strain_rate, std::max(stage.axial_strain_rate, stage.radial_expansion_rate));
+      // Inertial number I = eps_dot d sqrt(rho/p') (MiDi 2004, the paper), scaled density.
+      const double inertial = m.walls.mean > 0 ? rate * lab.mean_diameter * std::sqrt(density / m.walls.mean) : 0.0;
+      last_strain = stage_axial_strain, last_time = sim.time;
+      if (inertial > spec_.inertial_number_limit && !warned_inertia && stage.type != StageType::isotropic) {
+        const std::string w = fmt::format("stage '{}': inertial number I = {:.2e} exceeds the quasi-static limit {:.1e} "
+                                          "(reduce the strain rate)", stage.name, inertial, spec_.inertial_number_limit);
+        warnings_.push_back(w);
+        if (!quiet) fmt::print(stderr, "warning: {}\n", w);
+        warned_inertia = true;
+      }
+      series_->row(sim, lab, m, stage.name, index, stage_axial_strain, inertial);
+    }
+    if (!quiet && seconds_since(start) - last_progress > spec_.progress_seconds) {
+      last_progress = seconds_since(start);
+      const double p = (cell.axial_stress(sim) + 2 * cell.radial_stress(sim)) / 3;
+      const double q = cell.axial_stress(sim) - cell.radial_stress(sim);
+      fmt::print("[{} {}] step {} t = {:.4e} s  eps_a = {:.4f} %  p' = {:.1f} kPa  q = {:.1f} kPa  eta = {:.3f}  "
+                 "unbalanced {:.1e}  {:.0f} steps/s\n",
+                 stage_type_name(stage.type), stage.name, stage_steps, sim.time - t0, 100 * stage_axial_strain, p / kPa,
+                 q / kPa, p > 0 ? q / p : 0.0, measure().unbalanced_force_ratio, stage_steps / last_progress);
+      std::fflush(stdout);
+    }
+
+    // Stop conditions.
+    if (stage_steps % spec_.check_every != 0) continue;
+    const double sa = cell.axial_stress(sim), sr = cell.radial_stress(sim);
+    const double p = (sa + 2 * sr) / 3, q = sa - sr;
+    const StopConditions& c = stage.stop;
+    std::string reason;
+    if (c.q_at_least && q >= *c.q_at_least) reason = fmt::format("q reached {:.2f} kPa", q / kPa);
+    else if (c.q_below_fraction && q < *c.q_below_fraction * held_q)
+      reason = fmt::format("q fell below {} of the held {:.2f} kPa", *c.q_below_fraction, held_q / kPa);
+    else if (c.axial_strain && stage_axial_strain >= *c.axial_strain) reason = "axial strain reached";
+    else if (c.mean_stress_below && p < *c.mean_stress_below) reason = fmt::format("p' fell below {:.2f} kPa", *c.mean_stress_below / kPa);
+    else if (c.time && sim.time - t0 >= *c.time) reason = "stage time reached";
+    else if (c.max_steps && stage_steps >= *c.max_steps) reason = "step limit reached";
+    else if (stage.type == StageType::csd && stage.csd_mode == CsdMode::mean_stress_ramp &&
+             p0 - stage.mean_stress_rate * (sim.time - t0) - held_q / 3 <= 0)
+      reason = "confining stress target reached zero";
+    else if (c.equilibrium) {
+      const double tol = spec_.specimen ? spec_.specimen->stress_tolerance : 0.005;
+      const double limit = !spec_.specimen ? 0.01
+                           : stage.name == "compaction" ? spec_.specimen->compaction_unbalanced_force_limit
+                                                        : spec_.specimen->unbalanced_force_limit;
+      const bool on_target = std::abs(cell.axial_stress_top(sim) / mean_target - 1) < tol &&
+                             std::abs(cell.axial_stress_bottom(sim) / mean_target - 1) < tol &&
+                             std::abs(sr / mean_target - 1) < tol;
+      calm_checks = on_target ? calm_checks + 1 : 0;
+      if (calm_checks >= 10 && measure().unbalanced_force_ratio < limit) reason = "equilibrium";
+    }
+    if (!reason.empty()) {
+      result.stop_reason = reason;
+      break;
+    }
+  }
+  result.steps = sim.step - step0;
+  result.simulated_seconds = sim.time - t0;
+  result.wall_seconds = seconds_since(start);
+  result.end = measure();
+  if (series_) series_->flush();
+  return result;
+}
+
+void TriaxialTest::write_summary(double wall_seconds) const {
+  nlohmann::json s;
+  s["protocol"] = spec_.file;
+  if (spec_.specimen) s["preparation"] = preparation_report_;
+  else s["start_state"] = spec_.start_state;
+  s["stages"] = nlohmann::json::array();
+  for (const StageResult& r : stage_results) {
+    const auto& m = r.end;
+    nlohmann::json j{{"name", r.name},
+                     {"type", r.type},
+                     {"stop_reason", r.stop_reason},
+                     {"steps", r.steps},
+                     {"simulated_seconds", r.simulated_seconds},
+                     {"wall_seconds", r.wall_seconds},
+                     {"end",
+                      {{"p_walls_kPa", m.walls.mean / kPa},
+                       {"q_walls_kPa", m.walls.deviator / kPa},
+                       {"p_contacts_kPa", m.contacts.mean / kPa},
+                       {"q_contacts_kPa", m.contacts.deviator / kPa},
+                       {"eta_contacts", m.contacts.mean > 0 ? m.contacts.deviator / m.contacts.mean : 0.0},
+                       {"void_ratio", m.void_ratio_chamber},
+                       {"void_ratio_interior", m.void_ratio_interior},
+                       {"axial_strain", 1 - m.height / lab.reference_height},
+                       {"coordination", m.coordination},
+                       {"unbalanced_force_ratio", m.unbalanced_force_ratio}}}};
+    if (r.type == "csd") j["held_q_kPa"] = r.held_q / kPa;
+    s["stages"].push_back(j);
+  }
+  s["warnings"] = warnings_;
+  s["wall_seconds"] = wall_seconds;
+  std::ofstream(dir_ + "/summary.json") << s.dump(2) << "\n";
+}
+
+void TriaxialTest::write_manifest(double wall_seconds) const {
+  std::ifstream in(spec_.file);
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json m;
+  m["program"] = "grainlab";
+  m["version"] = GRAINLAB_VERSION;
+  m["command"] = "run";
+  m["kind"] = "triaxial protocol";
+  m["input_file"] = spec_.file;
+  m["input"] = text.str();
+  m["time_step_s"] = sim.settings.time_step;
+  m["threads"] = omp_get_max_threads();
+  m["density_scaling"] = lab.density_scaling;
+  m["seed"] = spec_.specimen ? nlohmann::json(spec_.specimen->seed) : nlohmann::json();
+  m["particles"] = sim.particles.size();
+  m["steps"] = sim.step;
+  m["wall_clock_s"] = wall_seconds;
+  std::ofstream(dir_ + "/manifest.json") << m.dump(2) << "\n";
+}
+
+int TriaxialTest::run() {
+  const auto start = Clock::now();
+  std::error_code ec;
+  std::filesystem::create_directories(dir_, ec);
+  if (ec) throw std::runtime_error(fmt::format("cannot create output directory {}: {}", dir_, ec.message()));
+  if (spec_.specimen) {
+    prepare();
+    save(dir_ + "/consolidated.state");
+  } else {
+    load_start_state(spec_.start_state);
+  }
+  series_ = std::make_unique<SeriesWriter>(dir_ + "/series.csv");
+  series_->row(sim, lab, measure(), "start", 0, 0.0, 0.0);
+  for (std::size_t i = 0; i < spec_.stages.size(); ++i) {
+    const StageSpec& stage = spec_.stages[i];
+    if (!quiet) fmt::print("stage {}/{}: {} ({})\n", i + 1, spec_.stages.size(), stage.name, stage_type_name(stage.type));
+    stage_results.push_back(run_stage(stage, i + 1));
+    const StageResult& r = stage_results.back();
+    if (!quiet)
+      fmt::print("  end of {}: {} after {} steps ({:.2f} s wall): p' = {:.1f} kPa, q = {:.1f} kPa, e = {:.4f}\n",
+                 stage.name, r.stop_reason, r.steps, r.wall_seconds, r.end.walls.mean / kPa, r.end.walls.deviator / kPa,
+                 r.end.void_ratio_chamber);
+    if (!stage.save_state.empty()) save(dir_ + "/" + stage.save_state);
+    write_summary(seconds_since(start));
+  }
+  series_->flush();
+  write_summary(seconds_since(start));
+  write_manifest(seconds_since(start));
+  return 0;
+}
+
+}  // namespace grainlab

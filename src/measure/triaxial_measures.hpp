@@ -1,0 +1,40 @@
+#pragma once
+// Macroscopic measurements of a triaxial specimen (physics.md §5): stress from contacts
+// (paper eq. 1, Bagi 1996) and from the walls, invariants, strains, void ratios, balance.
+#include <Eigen/Dense>
+
+#include "engine/simulation.hpp"
+#include "walls/triaxial_cell.hpp"
+
+namespace grainlab {
+
+struct StressInvariants {
+  double axial = 0, radial = 0;  // Pa, sigma_zz and (sigma_xx + sigma_yy)/2
+  double mean = 0;               // p' = tr(sigma)/3
+  double deviator = 0;           // q = sigma_a - sigma_r (signed, triaxial)
+};
+
+StressInvariants invariants(const Eigen::Matrix3d& stress);
+
+struct TriaxialMeasures {
+  double height = 0, radius = 0, volume = 0;           // m, m, m^3
+  // sigma_ij = (1/V) sum_c f_i l_j over particle–particle contacts, f on the particle at the
+  // head of l (compression positive; physics.md §5.1), symmetrised; V = chamber volume.
+  Eigen::Matrix3d stress_contacts = Eigen::Matrix3d::Zero();
+  // The same plus the particle–wall contacts with l = contact point - particle centre:
+  // equal to the boundary stress in static equilibrium (physics.md §5.1 identity).
+  Eigen::Matrix3d stress_all_contacts = Eigen::Matrix3d::Zero();
+  StressInvariants contacts, all_contacts, walls;      // walls: forces / areas
+  double axial_stress_top = 0, axial_stress_bottom = 0;
+  double void_ratio_chamber = 0;                       // pi R^2 H / V_solid - 1
+  double void_ratio_interior = 0;                      // excluding a band of one d_max at every wall
+  double solid_volume = 0;
+  double unbalanced_force_ratio = 0;                   // mean |sum F| / mean contact normal force (PFC)
+  double kinetic_energy = 0;                           // J
+  std::size_t particle_contacts = 0, wall_contacts = 0;
+  double coordination = 0;                             // Z = 2 N_c / N_p (particle–particle)
+};
+
+TriaxialMeasures measure_triaxial(const Simulation& sim, const TriaxialCell& cell, double interior_band);
+
+}  // namespace grainlab
