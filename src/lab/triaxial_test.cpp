@@ -96,6 +96,7 @@ TriaxialTest::TriaxialTest(ProtocolSpec spec, std::string output_directory)
     : spec_(std::move(spec)), dir_(std::move(output_directory)) {}
 
 TriaxialTest::~TriaxialTest() = default;
+TriaxialTest::TriaxialTest(TriaxialTest&&) noexcept = default;
 
 TriaxialMeasures TriaxialTest::measure() const { return measure_triaxial(sim, lab.cell, lab.max_diameter); }
 

@@ -47,6 +47,7 @@ class TriaxialTest {
  public:
   TriaxialTest(ProtocolSpec spec, std::string output_directory);
   ~TriaxialTest();
+  TriaxialTest(TriaxialTest&&) noexcept;
   // Prepare or load, run every stage; returns the process exit code.
   int run();
 

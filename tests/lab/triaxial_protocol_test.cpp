@@ -1,0 +1,309 @@
+// The triaxial lab on a small specimen (400 spheres, D/d_max ~ 5 with the override):
+// isotropic consolidation, drained shearing, CSD, branching and resuming from saved states.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "io/state_file.hpp"
+#include "io/toml_reader.hpp"
+#include "lab/protocol.hpp"
+#include "lab/triaxial_test.hpp"
+
+using namespace grainlab;
+
+namespace {
+
+std::string temp_dir() {
+  const auto dir = std::filesystem::temp_directory_path() / "grainlab-lab-tests";
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+std::string write(const std::string& name, const std::string& text) {
+  const std::string path = temp_dir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+const char* kSpecimen = R"(
+[specimen]
+particles = 400
+grading_diameter_mm = [0.15, 0.30]
+grading_passing_percent = [0.0, 100.0]
+allow_small_diameter_ratio = true
+p0_kPa = 200.0
+compaction_friction = 0.1
+growth_steps = 2000
+seed = 3
+)";
+
+// Prepared once for the whole suite: the consolidated state every test branches from.
+class TriaxialLab : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const std::string file = write("prepare.toml", kSpecimen);
+    TriaxialTest test(load_protocol(file), temp_dir() + "/prepared");
+    test.quiet = true;
+    test.run();
+    consolidated_ = new std::string(temp_dir() + "/prepared/consolidated.state");
+    prepared_ = new TriaxialTest(load_protocol(file), temp_dir() + "/unused");
+    prepared_->load_start_state(*consolidated_);
+  }
+  static void TearDownTestSuite() {
+    delete prepared_;
+    delete consolidated_;
+  }
+  // A protocol that starts from the consolidated state.
+  static TriaxialTest branch(const std::string& name, const std::string& stages) {
+    const std::string file = write(name + ".toml", "[start]\nstate = \"" + *consolidated_ + "\"\n" + stages);
+    TriaxialTest t(load_protocol(file), temp_dir() + "/" + name);
+    t.quiet = true;
+    return t;
+  }
+  static std::string* consolidated_;
+  static TriaxialTest* prepared_;
+};
+std::string* TriaxialLab::consolidated_ = nullptr;
+TriaxialTest* TriaxialLab::prepared_ = nullptr;
+
+std::vector<std::map<std::string, double>> read_series(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+    b = line.find(',', a);
+    if (b == std::string::npos) b = line.size();
+    header.push_back(line.substr(a, b - a));
+  }
+  std::vector<std::map<std::string, double>> rows;
+  while (std::getline(in, line)) {
+    std::map<std::string, double> row;
+    std::size_t col = 0;
+    for (std::size_t a = 0, b; a <= line.size() && col < header.size(); a = b + 1, ++col) {
+      b = line.find(',', a);
+      if (b == std::string::npos) b = line.size();
+      row[header[col]] = std::atof(line.substr(a, b - a).c_str());
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+void expect_same_state(const Simulation& a, const Simulation& b) {
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.time, b.time);
+  for (std::size_t i = 0; i < a.particles.size(); ++i) {
+    ASSERT_EQ(a.particles.position[i], b.particles.position[i]) << i;
+    ASSERT_EQ(a.particles.velocity[i], b.particles.velocity[i]) << i;
+    ASSERT_EQ(a.particles.angular_velocity[i], b.particles.angular_velocity[i]) << i;
+    ASSERT_EQ(a.particles.force[i], b.particles.force[i]) << i;
+  }
+  for (std::size_t w = 0; w < a.walls.size(); ++w) {
+    EXPECT_EQ(a.walls[w].point, b.walls[w].point);
+    EXPECT_EQ(a.walls[w].radius, b.walls[w].radius);
+    EXPECT_EQ(a.walls[w].force, b.walls[w].force);
+  }
+}
+
+}  // namespace
+
+TEST_F(TriaxialLab, IsotropicConsolidationHoldsTargetAndContactStressMatchesWalls) {
+  const TriaxialMeasures m = prepared_->measure();
+  const double p0 = 200e3;
+  std::printf("  walls: top %.2f bottom %.2f radial %.2f kPa; p from contacts %.2f kPa (particle-particle only), "
+              "%.2f kPa (with wall contacts); e = %.4f chamber, %.4f interior\n",
+              m.axial_stress_top / 1e3, m.axial_stress_bottom / 1e3, m.walls.radial / 1e3, m.contacts.mean / 1e3,
+              m.all_contacts.mean / 1e3, m.void_ratio_chamber, m.void_ratio_interior);
+  // p'0 held within 1 % on every wall.
+  EXPECT_NEAR(m.axial_stress_top / p0, 1.0, 0.01);
+  EXPECT_NEAR(m.axial_stress_bottom / p0, 1.0, 0.01);
+  EXPECT_NEAR(m.walls.radial / p0, 1.0, 0.01);
+  // At equilibrium the contact stress including the wall contacts equals the boundary stress
+  // (physics.md §5.1 identity) within 3 %, component by component.
+  EXPECT_NEAR(m.all_contacts.axial / m.walls.axial, 1.0, 0.03);
+  EXPECT_NEAR(m.all_contacts.radial / m.walls.radial, 1.0, 0.03);
+  // The paper's particle–particle-only stress is lower by the wall boundary layer (about one
+  // particle radius over the specimen radius and half-height): less than 20 % here (D/d_max ~ 5).
+  EXPECT_LT(m.contacts.mean, m.walls.mean);
+  EXPECT_GT(m.contacts.mean / m.walls.mean, 0.8);
+}
+
+TEST_F(TriaxialLab, DrainedCompressionHoldsConfiningStressAndReachesQ) {
+  TriaxialTest t = branch("drained", R"(
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 5.0
+[stages.stop]
+q_kPa = 80.0
+[output]
+every = 100
+)");
+  t.run();
+  const auto rows = read_series(temp_dir() + "/drained/series.csv");
+  ASSERT_GT(rows.size(), 5u);
+  double worst = 0.0;
+  for (const auto& r : rows) worst = std::max(worst, std::abs(r.at("sigma_radial_kPa") / 200.0 - 1.0));
+  std::printf("  drained: %zu rows, max |sigma_3/200 kPa - 1| = %.4f, end q = %.2f kPa\n", rows.size(), worst,
+              t.stage_results[0].end.walls.deviator / 1e3);
+  EXPECT_LT(worst, 0.01);  // sigma_3 held within 1 %
+  EXPECT_GE(t.stage_results[0].end.walls.deviator, 80e3);
+  EXPECT_LT(t.stage_results[0].end.walls.deviator, 84e3);
+  EXPECT_GT(rows.back().at("axial_strain"), 0.0);
+}
+
+TEST_F(TriaxialLab, CsdHoldsQWhilePDecreasesInBothModes) {
+  for (const char* mode : {"radial_strain", "mean_stress_ramp"}) {
+    const std::string law = std::string(mode) == "radial_strain" ? "radial_expansion_rate = 1.0"
+                                                                  : "mean_stress_rate_kPa_s = 20000.0";
+    TriaxialTest t = branch(std::string("csd-") + mode, R"(
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 5.0
+[stages.stop]
+q_kPa = 50.0
+
+[[stages]]
+name = "csd"
+type = "csd"
+csd_mode = ")" + std::string(mode) + "\"\n" + law + R"(
+[stages.stop]
+p_kPa_below = 170.0
+q_below_fraction = 0.9
+max_steps = 60000
+[output]
+every = 200
+)");
+    t.run();
+    const double held = t.stage_results[1].held_q;
+    const auto rows = read_series(temp_dir() + "/csd-" + mode + "/series.csv");
+    double worst = 0.0, p_first = 0.0, p_last = 0.0;
+    for (const auto& r : rows) {
+      if (r.at("stage_index") != 2) continue;
+      if (p_first == 0.0) p_first = r.at("p_walls_kPa");
+      p_last = r.at("p_walls_kPa");
+      worst = std::max(worst, std::abs(r.at("q_walls_kPa") * 1e3 / held - 1.0));
+    }
+    std::printf("  csd %s: held q %.2f kPa, max |q/q_held - 1| = %.4f, p' %.1f -> %.1f kPa, stop: %s\n", mode,
+                held / 1e3, worst, p_first, p_last, t.stage_results[1].stop_reason.c_str());
+    EXPECT_LT(worst, 0.02);             // q held within 2 % ...
+    EXPECT_LT(p_last, p_first - 20.0);  // ... while p' falls
+  }
+}
+
+TEST_F(TriaxialLab, BranchesFromOneSavedStateStartIdenticalAndResumeIsBitIdentical) {
+  const std::string stages = R"(
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 5.0
+save_state = "at-q.state"
+[stages.stop]
+q_kPa = 40.0
+
+[[stages]]
+name = "csd"
+type = "csd"
+csd_mode = "mean_stress_ramp"
+mean_stress_rate_kPa_s = 20000.0
+[stages.stop]
+max_steps = 3000
+)";
+  // Three branches loaded from the same consolidated state are bit-identical at the branch point.
+  TriaxialTest a = branch("branch-a", stages), b = branch("branch-b", stages), c = branch("branch-c", stages);
+  a.load_start_state(*consolidated_);
+  b.load_start_state(*consolidated_);
+  c.load_start_state(*consolidated_);
+  expect_same_state(a.sim, b.sim);
+  expect_same_state(a.sim, c.sim);
+  expect_same_state(a.sim, prepared_->sim);
+
+  // Uninterrupted: drained then CSD. Interrupted: the same run stopped after the drained stage
+  // (its saved state), then continued by a protocol that starts from that state.
+  TriaxialTest whole = branch("whole", stages);
+  whole.run();
+  TriaxialTest rest = branch("rest", R"(
+[[stages]]
+name = "csd"
+type = "csd"
+csd_mode = "mean_stress_ramp"
+mean_stress_rate_kPa_s = 20000.0
+[stages.stop]
+max_steps = 3000
+)");
+  rest.load_start_state(temp_dir() + "/whole/at-q.state");
+  const StageSpec csd = load_protocol(temp_dir() + "/rest.toml").stages[0];
+  // Held q defaults to q at the stage start: the same in both runs, as the states are identical.
+  rest.run_stage(csd, 2);
+  expect_same_state(whole.sim, rest.sim);
+}
+
+TEST(TriaxialProtocolValidation, BadProtocolsAreRejectedWithFileKeyAndReason) {
+  struct Case {
+    const char* name;
+    std::string text;
+    std::string key, reason;
+  };
+  const std::string spec = kSpecimen;
+  auto with_stage = [&](const std::string& stage) { return spec + "\n[[stages]]\n" + stage; };
+  const std::vector<Case> cases = {
+      {"stage-type", with_stage("type = \"triaxial\"\n[stages.stop]\ntime_s = 1.0\n"), "stages[0].type", "unknown value \"triaxial\""},
+      {"no-stop", with_stage("type = \"drained\"\naxial_strain_rate = 1.0\n"), "stages[0].stop", "stop condition"},
+      {"impossible-stop", with_stage("type = \"isotropic\"\np_kPa = 100.0\n[stages.stop]\nq_kPa = 50.0\n"),
+       "stages[0].stop.q_kPa", "cannot be met"},
+      {"impossible-stop-2", with_stage("type = \"drained\"\naxial_strain_rate = 1.0\n[stages.stop]\nq_below_fraction = 0.9\n"),
+       "stages[0].stop.q_below_fraction", "cannot be met"},
+      {"target-stress", with_stage("type = \"isotropic\"\np_kPa = -100.0\n[stages.stop]\nequilibrium = true\n"),
+       "stages[0].p_kPa", "must be > 0"},
+      {"p0", "[specimen]\nparticles = 400\np0_kPa = 0.0\n", "specimen.p0_kPa", "must be > 0"},
+      {"psd-monotone", "[specimen]\nparticles = 400\np0_kPa = 200.0\ngrading_diameter_mm = [0.1, 0.2, 0.3]\n"
+                       "grading_passing_percent = [0.0, 60.0, 50.0]\n", "specimen.grading_passing_percent", "must not decrease"},
+      {"psd-end", "[specimen]\nparticles = 400\np0_kPa = 200.0\ngrading_diameter_mm = [0.1, 0.3]\n"
+                  "grading_passing_percent = [0.0, 90.0]\n", "specimen.grading_passing_percent", "must end at 100"},
+      {"unknown-key", spec + "frobnicate = 1\n", "specimen.frobnicate", "unknown key"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = write(std::string("bad-") + c.name + ".toml", c.text);
+    std::string message;
+    try {
+      load_protocol(path);
+    } catch (const ConfigError& e) {
+      message = e.what();
+    }
+    EXPECT_NE(message.find(path), std::string::npos) << c.name << ": " << message;
+    EXPECT_NE(message.find("'" + c.key + "'"), std::string::npos) << c.name << ": " << message;
+    EXPECT_NE(message.find(c.reason), std::string::npos) << c.name << ": " << message;
+  }
+}
+
+TEST(TriaxialProtocolValidation, DiameterRatioBelowTenAndUnreachableVoidRatioAreRefused) {
+  // 400 spheres of 0.15–0.30 mm make a specimen only ~5 d_max wide: refused without the override.
+  const std::string small = write("small-ratio.toml", "[specimen]\nparticles = 400\ngrading_diameter_mm = [0.15, 0.30]\n"
+                                                      "grading_passing_percent = [0.0, 100.0]\np0_kPa = 200.0\n");
+  TriaxialTest t(load_protocol(small), temp_dir() + "/small-ratio");
+  t.quiet = true;
+  try {
+    t.run();
+    ADD_FAILURE() << "not refused";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("specimen.particles"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("D/d_max >= 10"), std::string::npos) << e.what();
+  }
+  // e0 = 0.30 is denser than any random sphere packing: the search says so after its first trial.
+  std::string text = kSpecimen;
+  text.replace(text.find("compaction_friction = 0.1"), 25, "target_void_ratio = 0.30");
+  TriaxialTest u(load_protocol(write("dense.toml", text)), temp_dir() + "/dense");
+  u.quiet = true;
+  try {
+    u.run();
+    ADD_FAILURE() << "not refused";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("not reachable"), std::string::npos) << e.what();
+    EXPECT_EQ(u.trials.size(), 1u);
+  }
+}
