@@ -38,7 +38,8 @@ add_library(grainlab_core
   src/control/stress_path.cpp
   src/lab/protocol.cpp
   src/lab/triaxial_test.cpp
-  src/measure/fabric.cpp
+  src/measure/anisotropy.cpp
+  src/measure/second_order_work.cpp
 )
 target_include_directories(grainlab_core PUBLIC src)
 target_compile_definitions(grainlab_core PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}")
@@ -47,6 +48,8 @@ target_link_libraries(grainlab_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusp
 
 add_executable(grainlab src/cli/main.cpp)
 target_link_libraries(grainlab PRIVATE grainlab_core CLI11::CLI11)
+# `grainlab plot` runs scripts/plot_run.py from the source tree (GRAINLAB_PLOT_SCRIPT overrides).
+target_compile_definitions(grainlab PRIVATE GRAINLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 option(GRAINLAB_TESTS "Build the tests" ON)
 if(GRAINLAB_TESTS)

@@ -82,6 +82,7 @@ StageSpec read_stage(TableReader& t, std::size_t index) {
     c.max_steps = static_cast<std::uint64_t>(n);
   }
   c.equilibrium = stop->boolean("equilibrium", false);
+  c.instability = stop->boolean("instability", false);
   // Conditions that cannot be met by this kind of stage.
   auto impossible = [&](const std::string& key, const std::string& why) {
     stop->fail(key, fmt::format("cannot be met in a {} stage: {}", type, why));
@@ -91,10 +92,11 @@ StageSpec read_stage(TableReader& t, std::size_t index) {
   if (c.q_below_fraction && s.type != StageType::csd) impossible("q_below_fraction", "only a CSD stage holds q");
   if (c.equilibrium && s.type != StageType::isotropic) impossible("equilibrium", "the specimen is being sheared");
   if (c.axial_strain && s.type == StageType::isotropic) impossible("axial_strain", "use equilibrium or time_s");
+  if (c.instability && s.type == StageType::isotropic) impossible("instability", "isotropic loading is stable");
   if (c.mean_stress_below && s.type == StageType::drained) impossible("p_kPa_below", "drained compression raises p'");
   if (c.mean_stress_below && s.type == StageType::constant_p) impossible("p_kPa_below", "p' is held constant");
   if (!c.q_at_least && !c.q_below_fraction && !c.axial_strain && !c.mean_stress_below && !c.time && !c.max_steps &&
-      !c.equilibrium)
+      !c.equilibrium && !c.instability)
     t.fail("stop", "no stop condition given: the stage would never end");
   stop->reject_unknown_keys();
   t.reject_unknown_keys();

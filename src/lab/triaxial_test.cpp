@@ -15,7 +15,7 @@
 #include "io/run_output.hpp"
 #include "io/state_file.hpp"
 #include "io/toml_reader.hpp"
-#include "measure/fabric.hpp"
+#include "measure/anisotropy.hpp"
 
 namespace grainlab {
 
@@ -53,6 +53,16 @@ LabState LabState::deserialize(const std::vector<char>& bytes) {
 // ---------------------------------------------------------------------------------------------
 // series.csv
 
+// Micromechanics of one series row; the second-order work is that of the window ending here.
+struct MicroRow {
+  Coordination coordination;
+  Anisotropy anisotropy;
+  SecondOrderWork work;
+  double macro_work = NAN;  // d2W = dsigma : deps, Pa (contact stress, wall strains)
+  double dq_dp = NAN;       // dq/dp' over the window (contact stresses)
+  std::uint64_t window_steps = 0;
+};
+
 class SeriesWriter {
  public:
   explicit SeriesWriter(const std::string& path)
@@ -63,9 +73,11 @@ class SeriesWriter {
              "p_contacts_kPa,q_contacts_kPa,eta_contacts,p_all_contacts_kPa,q_all_contacts_kPa,"
              "sigma_axial_top_kPa,sigma_axial_bottom_kPa,sigma_radial_kPa,p_walls_kPa,q_walls_kPa,eta_walls,"
              "unbalanced_force_ratio,kinetic_energy_J,time_step_s,inertial_number,coordination,"
-             "particle_contacts,wall_contacts") {}
+             "particle_contacts,wall_contacts,coordination_mechanical,fabric_deviatoric,a_c,a_c_invariant,a_n,a_t,"
+             "w2_particle_scale_J,w2_normalized,w2_negative_fraction,w2_contact_term_J,w2_particle_term_J,"
+             "w2_wall_term_J,d2W_macro_Pa,dq_dp,w2_window_steps") {}
   void row(const Simulation& sim, const LabState& lab, const TriaxialMeasures& m, const std::string& stage,
-           std::size_t stage_index, double stage_axial_strain, double inertial_number) {
+           std::size_t stage_index, double stage_axial_strain, double inertial_number, const MicroRow& micro) {
     const double ea = 1.0 - m.height / lab.reference_height;   // (H0 - H)/H0, compression +
     const double er = 1.0 - m.radius / lab.reference_radius;   // (R0 - R)/R0
     const double ev = 1.0 - (m.height * m.radius * m.radius) /
@@ -82,13 +94,43 @@ class SeriesWriter {
         m.all_contacts.mean / kPa, m.all_contacts.deviator / kPa, m.axial_stress_top / kPa,
         m.axial_stress_bottom / kPa, m.walls.radial / kPa, m.walls.mean / kPa, m.walls.deviator / kPa, eta(m.walls),
         m.unbalanced_force_ratio, m.kinetic_energy, sim.settings.time_step, inertial_number, m.coordination,
-        m.particle_contacts, m.wall_contacts));
+        m.particle_contacts, m.wall_contacts) +
+             fmt::format(",{:.5f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6e},{:.6e},{:.6f},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{}",
+                         micro.coordination.z_mechanical, micro.anisotropy.fabric_deviatoric,
+                         micro.anisotropy.a_c_paper, micro.anisotropy.a_c, micro.anisotropy.a_n, micro.anisotropy.a_t,
+                         micro.work.particle_scale, micro.work.normalized, micro.work.negative_fraction,
+                         micro.work.contact_term, micro.work.particle_term, micro.work.wall_term, micro.macro_work,
+                         micro.dq_dp, micro.window_steps));
   }
   void flush() { csv_.flush(); }
 
  private:
   CsvWriter csv_;
 };
+
+// Micromechanics for a row; `previous`/`snapshot` describe the previous row (window start).
+MicroRow micro_row(const Simulation& sim, const LabState& lab, const TriaxialMeasures& m, const TriaxialMeasures& previous,
+                   WorkSnapshot& snapshot, bool& have_snapshot) {
+  MicroRow r;
+  r.coordination = measure_coordination(sim);
+  r.anisotropy = measure_anisotropy(sim, m.stress_contacts);
+  WorkSnapshot now = take_work_snapshot(sim);
+  if (have_snapshot) {
+    r.work = second_order_work(snapshot, now);
+    r.window_steps = now.step - snapshot.step;
+    // d2W = dsigma : deps with principal strains from the walls (compression +):
+    // eps_a = -dH/H, eps_r = -dR/R (physics.md §5.2).
+    const double de_a = -(m.height - previous.height) / lab.reference_height;
+    const double de_r = -(m.radius - previous.radius) / lab.reference_radius;
+    const Eigen::Matrix3d ds = m.stress_contacts - previous.stress_contacts;
+    r.macro_work = ds(0, 0) * de_r + ds(1, 1) * de_r + ds(2, 2) * de_a;
+    const double dp = m.contacts.mean - previous.contacts.mean;
+    r.dq_dp = dp != 0 ? (m.contacts.deviator - previous.contacts.deviator) / dp : NAN;
+  }
+  snapshot = std::move(now);
+  have_snapshot = true;
+  return r;
+}
 
 // ---------------------------------------------------------------------------------------------
 
@@ -300,8 +342,8 @@ void TriaxialTest::prepare() {
   lab.reference_height = lab.cell.height(sim);
   lab.reference_radius = lab.cell.radius(sim);
   lab.random_state = random.state;
-  const Fabric fabric = measure_fabric(sim);
   const TriaxialMeasures m = measure();
+  const Anisotropy fabric = measure_anisotropy(sim, m.stress_contacts);
   preparation_report_["growth_steps"] = growth_total;
   preparation_report_["time_step_s"] = sim.settings.time_step;
   preparation_report_["trials"] = nlohmann::json::array();
@@ -316,7 +358,7 @@ void TriaxialTest::prepare() {
   preparation_report_["void_ratio_interior"] = m.void_ratio_interior;
   preparation_report_["target_void_ratio"] = s.target_void_ratio ? nlohmann::json(*s.target_void_ratio) : nlohmann::json();
   preparation_report_["target_definition"] = s.target_is_interior ? "interior" : "chamber";
-  preparation_report_["deviatoric_fabric"] = fabric.deviatoric;
+  preparation_report_["deviatoric_fabric"] = fabric.fabric_deviatoric;
   preparation_report_["p_walls_kPa"] = m.walls.mean / kPa;
   preparation_report_["p_contacts_kPa"] = m.contacts.mean / kPa;
   preparation_report_["p_all_contacts_kPa"] = m.all_contacts.mean / kPa;
@@ -328,7 +370,7 @@ void TriaxialTest::prepare() {
     fmt::print("prepared: {} particles, D = {:.3f} mm, H = {:.3f} mm, e0 = {:.4f} (chamber) / {:.4f} (interior), "
                "p' = {:.1f} kPa (walls), Phi_d = {:.4f}, {} trials, {:.1f} s\n",
                sim.particles.size(), 2e3 * m.radius, 1e3 * m.height, m.void_ratio_chamber, m.void_ratio_interior,
-               m.walls.mean / kPa, fabric.deviatoric, trials.size(), seconds_since(start));
+               m.walls.mean / kPa, fabric.fabric_deviatoric, trials.size(), seconds_since(start));
 }
 
 double TriaxialTest::run_compaction_trial(const Simulation& grown, double friction, Simulation& out,
@@ -382,6 +424,12 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index) {
   bool warned_inertia = false;
   double last_progress = 0.0, last_strain = 0.0, last_time = sim.time;
   int calm_checks = 0;
+  constexpr int kSustainedWindows = 3;  // physics.md §6.2: k = 3 consecutive negative windows
+  int negative_run = 0;
+  StageResult::Onset run_start;
+  result.start = measure();
+  result.start_time = sim.time;
+  result.start_step = sim.step;
   for (;;) {
     // Stage law: the targets of the two directions for the next step (wall stresses control).
     const double sigma_a = cell.axial_stress(sim), sigma_r = cell.radial_stress(sim);
@@ -435,7 +483,29 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index) {
         if (!quiet) fmt::print(stderr, "warning: {}\n", w);
         warned_inertia = true;
       }
-      series_->row(sim, lab, m, stage.name, index, stage_axial_strain, inertial);
+      const MicroRow micro = micro_row(sim, lab, m, last_row_, last_snapshot_, have_snapshot_);
+      last_row_ = m;
+      series_->row(sim, lab, m, stage.name, index, stage_axial_strain, inertial, micro);
+      // Instability: W2^P < 0 in a shearing stage (physics.md §6.2).
+      if (stage.type != StageType::isotropic && micro.window_steps > 0) {
+        auto onset_here = [&] {
+          StageResult::Onset o;
+          o.found = true;
+          o.time = sim.time, o.step = sim.step, o.p = m.contacts.mean, o.q = m.contacts.deviator;
+          o.eta = m.contacts.mean != 0 ? m.contacts.deviator / m.contacts.mean : 0.0;
+          o.void_ratio = m.void_ratio_chamber, o.coordination = m.coordination;
+          o.axial_strain = 1.0 - m.height / lab.reference_height;
+          return o;
+        };
+        if (micro.work.particle_scale < 0) {
+          if (!result.first_negative.found) result.first_negative = onset_here();
+          if (negative_run == 0) run_start = onset_here();
+          ++negative_run;
+          if (negative_run == kSustainedWindows && !result.sustained.found) result.sustained = run_start;
+        } else {
+          negative_run = 0;
+        }
+      }
     }
     if (!quiet && seconds_since(start) - last_progress > spec_.progress_seconds) {
       last_progress = seconds_since(start);
@@ -464,6 +534,7 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index) {
     else if (stage.type == StageType::csd && stage.csd_mode == CsdMode::mean_stress_ramp &&
              p0 - stage.mean_stress_rate * (sim.time - t0) - held_q / 3 <= 0)
       reason = "confining stress target reached zero";
+    else if (c.instability && result.sustained.found) reason = "instability (sustained negative W2^P)";
     else if (c.equilibrium) {
       const double tol = spec_.specimen ? spec_.specimen->stress_tolerance : 0.005;
       const double limit = !spec_.specimen ? 0.01
@@ -496,7 +567,28 @@ void TriaxialTest::write_summary(double wall_seconds) const {
   s["stages"] = nlohmann::json::array();
   for (const StageResult& r : stage_results) {
     const auto& m = r.end;
+    auto state = [&](const TriaxialMeasures& m, double time, std::uint64_t step) {
+      return nlohmann::json{{"time_s", time},
+                            {"step", step},
+                            {"p_kPa", m.contacts.mean / kPa},
+                            {"q_kPa", m.contacts.deviator / kPa},
+                            {"eta", m.contacts.mean > 0 ? m.contacts.deviator / m.contacts.mean : 0.0},
+                            {"void_ratio", m.void_ratio_chamber},
+                            {"coordination", m.coordination},
+                            {"axial_strain", 1 - m.height / lab.reference_height}};
+    };
+    auto onset = [&](const StageResult::Onset& o) {
+      if (!o.found) return nlohmann::json();
+      return nlohmann::json{{"time_s", o.time},       {"step", o.step},
+                            {"p_kPa", o.p / kPa},     {"q_kPa", o.q / kPa},
+                            {"eta", o.eta},           {"void_ratio", o.void_ratio},
+                            {"coordination", o.coordination}, {"axial_strain", o.axial_strain}};
+    };
     nlohmann::json j{{"name", r.name},
+                     {"start", state(r.start, r.start_time, r.start_step)},
+                     {"instability", r.type == "isotropic" ? nlohmann::json()
+                                                            : nlohmann::json{{"first_negative", onset(r.first_negative)},
+                                                                             {"sustained", onset(r.sustained)}}},
                      {"type", r.type},
                      {"stop_reason", r.stop_reason},
                      {"steps", r.steps},
@@ -554,7 +646,12 @@ int TriaxialTest::run() {
     load_start_state(spec_.start_state);
   }
   series_ = std::make_unique<SeriesWriter>(dir_ + "/series.csv");
-  series_->row(sim, lab, measure(), "start", 0, 0.0, 0.0);
+  {
+    const TriaxialMeasures m = measure();
+    const MicroRow micro = micro_row(sim, lab, m, m, last_snapshot_, have_snapshot_);
+    last_row_ = m;
+    series_->row(sim, lab, m, "start", 0, 0.0, 0.0, micro);
+  }
   for (std::size_t i = 0; i < spec_.stages.size(); ++i) {
     const StageSpec& stage = spec_.stages[i];
     if (!quiet) fmt::print("stage {}/{}: {} ({})\n", i + 1, spec_.stages.size(), stage.name, stage_type_name(stage.type));

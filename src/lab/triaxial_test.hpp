@@ -11,6 +11,7 @@
 #include "control/stress_path.hpp"
 #include "engine/simulation.hpp"
 #include "lab/protocol.hpp"
+#include "measure/second_order_work.hpp"
 #include "measure/triaxial_measures.hpp"
 
 namespace grainlab {
@@ -31,8 +32,18 @@ struct StageResult {
   std::string name, type, stop_reason;
   std::uint64_t steps = 0;
   double wall_seconds = 0.0, simulated_seconds = 0.0;
-  TriaxialMeasures end;
+  TriaxialMeasures start, end;
+  double start_time = 0.0, end_time = 0.0;
+  std::uint64_t start_step = 0;
   double held_q = 0.0;  // CSD
+  // Instability onset (physics.md §6.2): the first window with W2^P < 0 and the first of
+  // kSustainedWindows consecutive negative windows; the values at the end of that window.
+  struct Onset {
+    bool found = false;
+    double time = 0, p = 0, q = 0, eta = 0, void_ratio = 0, coordination = 0, axial_strain = 0;
+    std::uint64_t step = 0;
+  };
+  Onset first_negative, sustained;
 };
 
 struct PreparationTrial {
@@ -73,6 +84,9 @@ class TriaxialTest {
   std::string dir_;
   std::unique_ptr<SeriesWriter> series_;
   nlohmann::json preparation_report_;
+  WorkSnapshot last_snapshot_;  // W2 window start (the previous series row)
+  bool have_snapshot_ = false;
+  TriaxialMeasures last_row_;
   std::vector<std::string> warnings_;
 };
 

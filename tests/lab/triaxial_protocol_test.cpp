@@ -10,6 +10,8 @@
 #include "io/toml_reader.hpp"
 #include "lab/protocol.hpp"
 #include "lab/triaxial_test.hpp"
+#include "measure/anisotropy.hpp"
+#include "measure/second_order_work.hpp"
 
 using namespace grainlab;
 
@@ -306,4 +308,51 @@ TEST(TriaxialProtocolValidation, DiameterRatioBelowTenAndUnreachableVoidRatioAre
     EXPECT_NE(std::string(e.what()).find("not reachable"), std::string::npos) << e.what();
     EXPECT_EQ(u.trials.size(), 1u);
   }
+}
+
+TEST_F(TriaxialLab, SecondOrderWorkIdentityAndStressForceFabricOnShearedSpecimen) {
+  TriaxialTest t = branch("identity", R"(
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 5.0
+[stages.stop]
+q_kPa = 120.0
+)");
+  t.load_start_state(*consolidated_);
+  StageSpec shear = load_protocol(temp_dir() + "/identity.toml").stages[0];
+  shear.stop.q_at_least.reset();
+  shear.stop.max_steps = 2000;
+  t.run_stage(shear, 1);
+  const WorkSnapshot before = take_work_snapshot(t.sim);
+  t.run_stage(shear, 1);
+  const WorkSnapshot after = take_work_snapshot(t.sim);
+  const SecondOrderWork w = second_order_work(before, after);
+  const double scale = std::abs(w.contact_term) + std::abs(w.particle_term) + std::abs(w.wall_term);
+  std::printf("  W2: contact %.6e + particle %.6e = %.6e J; wall contacts %.6e J; |difference|/scale = %.1e; "
+              "%zu contacts paired, %.3f negative\n",
+              w.contact_term, w.particle_term, w.particle_scale, w.wall_term,
+              std::abs(w.particle_scale - w.wall_term) / scale, w.paired_contacts, w.negative_fraction);
+  // Exact identity (physics.md §6.2): contact sum + particle sum = wall-contact sum, to round-off.
+  EXPECT_LT(std::abs(w.particle_scale - w.wall_term), 1e-9 * scale);
+  EXPECT_GT(w.particle_scale, 0.0);  // stable drained loading
+
+  // Stress–force–fabric: q/p ~ (2/5)(a_c + a_n + 3/2 a_t), second-order terms neglected.
+  TriaxialTest u = branch("sff", R"(
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 5.0
+[stages.stop]
+q_kPa = 120.0
+)");
+  u.run();
+  const TriaxialMeasures m = u.measure();
+  const Anisotropy a = measure_anisotropy(u.sim, m.stress_contacts);
+  const double eta = m.contacts.deviator / m.contacts.mean;
+  std::printf("  stress-force-fabric: q/p = %.4f, (2/5)(a_c + a_n + 1.5 a_t) = %.4f (a_c %.4f, a_n %.4f, a_t %.4f)\n",
+              eta, a.stress_ratio_estimate(), a.a_c, a.a_n, a.a_t);
+  // physics.md §7.1: the relation neglects products of anisotropies (2 % at a ~ 0.3-0.5); the
+  // tensors here are not exactly coaxial and the contact sample is small (~1000 contacts): 10 %.
+  EXPECT_NEAR(a.stress_ratio_estimate() / eta, 1.0, 0.10);
 }

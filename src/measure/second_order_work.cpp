@@ -1,0 +1,105 @@
+#include "measure/second_order_work.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+namespace grainlab {
+
+WorkSnapshot take_work_snapshot(const Simulation& sim) {
+  WorkSnapshot s;
+  const Particles& p = sim.particles;
+  const NeighborList& nl = sim.neighbors;
+  s.time = sim.time;
+  s.step = sim.step;
+  s.position.resize(p.size());
+  s.resultant.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    s.position[p.id[i]] = p.position[i];
+    s.resultant[p.id[i]] = p.force[i];
+  }
+  struct Entry { std::uint64_t key; Vec3 force, branch; };
+  std::vector<Entry> entries;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
+      if (!sim.pair_results.touching[k]) continue;
+      const std::uint32_t j = nl.partner[k];
+      Vec3 l = p.position[j] - p.position[i];  // x_j - x_i
+      if (nl.periodic_box) l = nl.periodic_box->minimum_image(l);
+      const Vec3& on_j = sim.pair_results.force_on_j[k];
+      if (p.id[i] < p.id[j])  // tail i: force on i = -F_j, l = x_j - x_i
+        entries.push_back({(std::uint64_t(p.id[i]) << 32) | p.id[j], -on_j, l});
+      else                    // tail j: force on j = F_j, l = x_i - x_j
+        entries.push_back({(std::uint64_t(p.id[j]) << 32) | p.id[i], on_j, -l});
+    }
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.key < b.key; });
+  for (const Entry& e : entries) {
+    s.contact_key.push_back(e.key);
+    s.contact_force.push_back(e.force);
+    s.contact_branch.push_back(e.branch);
+  }
+  for (std::size_t w = 0; w < sim.walls.size(); ++w) {
+    const Wall& wall = sim.walls[w];
+    std::vector<std::pair<std::uint64_t, Vec3>> wc;
+    for (std::size_t c = 0; c < wall.candidates.particle.size(); ++c)
+      if (wall.contact_overlap[c] > 0)
+        wc.push_back({(std::uint64_t(w) << 32) | p.id[wall.candidates.particle[c]], wall.contact_force[c]});
+    std::sort(wc.begin(), wc.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [key, f] : wc) {
+      s.wall_key.push_back(key);
+      s.wall_force.push_back(f);
+    }
+  }
+  return s;
+}
+
+namespace {
+
+// Visits the union of two sorted key lists: f(index_in_a or -1, index_in_b or -1).
+template <class F>
+void merge_keys(const std::vector<std::uint64_t>& a, const std::vector<std::uint64_t>& b, F&& f) {
+  std::size_t i = 0, j = 0;
+  while (i < a.size() || j < b.size()) {
+    if (j == b.size() || (i < a.size() && a[i] < b[j])) f(static_cast<long>(i++), -1L);
+    else if (i == a.size() || b[j] < a[i]) f(-1L, static_cast<long>(j++));
+    else f(static_cast<long>(i++), static_cast<long>(j++));
+  }
+}
+
+}  // namespace
+
+SecondOrderWork second_order_work(const WorkSnapshot& s0, const WorkSnapshot& s1) {
+  SecondOrderWork w;
+  double scale = 0.0;
+  std::size_t negative = 0;
+  merge_keys(s0.contact_key, s1.contact_key, [&](long a, long b) {
+    const std::uint32_t tail = static_cast<std::uint32_t>((a >= 0 ? s0.contact_key[a] : s1.contact_key[b]) >> 32);
+    const std::uint32_t head = static_cast<std::uint32_t>((a >= 0 ? s0.contact_key[a] : s1.contact_key[b]) & 0xffffffffu);
+    const Vec3 f0 = a >= 0 ? s0.contact_force[a] : Vec3{};
+    const Vec3 f1 = b >= 0 ? s1.contact_force[b] : Vec3{};
+    // Branch vectors at both ends from positions (also for a contact present at one end only).
+    const Vec3 l0 = a >= 0 ? s0.contact_branch[a] : s0.position[head] - s0.position[tail];
+    const Vec3 l1 = b >= 0 ? s1.contact_branch[b] : s1.position[head] - s1.position[tail];
+    const Vec3 df = f1 - f0, dl = l1 - l0;
+    const double work = dot(df, dl);
+    w.contact_term += work;
+    scale += norm(df) * norm(dl);
+    if (work < 0) ++negative;
+    ++w.paired_contacts;
+  });
+  for (std::size_t i = 0; i < s1.position.size() && i < s0.position.size(); ++i) {
+    const Vec3 df = s1.resultant[i] - s0.resultant[i], dx = s1.position[i] - s0.position[i];
+    w.particle_term += dot(df, dx);
+    scale += norm(df) * norm(dx);
+  }
+  merge_keys(s0.wall_key, s1.wall_key, [&](long a, long b) {
+    const std::uint32_t id = static_cast<std::uint32_t>((a >= 0 ? s0.wall_key[a] : s1.wall_key[b]) & 0xffffffffu);
+    const Vec3 df = (b >= 0 ? s1.wall_force[b] : Vec3{}) - (a >= 0 ? s0.wall_force[a] : Vec3{});
+    w.wall_term += dot(df, s1.position[id] - s0.position[id]);
+  });
+  w.particle_scale = w.contact_term + w.particle_term;
+  w.normalized = scale > 0 ? w.particle_scale / scale : 0.0;
+  w.negative_fraction = w.paired_contacts ? static_cast<double>(negative) / w.paired_contacts : 0.0;
+  return w;
+}
+
+}  // namespace grainlab
