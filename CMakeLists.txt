@@ -33,6 +33,7 @@ add_library(grainlab_core
   src/io/packing.cpp
   src/bench/standard_workload.cpp
   src/io/state_file.cpp
+  src/io/vtk_output.cpp
   src/lab/psd.cpp
   src/measure/triaxial_measures.cpp
   src/control/stress_path.cpp

@@ -239,6 +239,9 @@ ProtocolSpec load_protocol(const std::string& file) {
     const auto check = t->integer("check_every", 10);
     if (check <= 0) t->fail("check_every", "must be > 0 steps");
     p.check_every = static_cast<std::uint64_t>(check);
+    const auto vtk = t->integer("vtk_every", 0);
+    if (vtk < 0) t->fail("vtk_every", "must be >= 0 steps (0 = no ParaView output)");
+    p.vtk_every = static_cast<std::uint64_t>(vtk);
     p.progress_seconds = t->number("progress_seconds", 2.0);
     t->require_positive("progress_seconds", p.progress_seconds);
     t->reject_unknown_keys();

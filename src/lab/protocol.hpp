@@ -76,6 +76,7 @@ struct ProtocolSpec {
   std::vector<StageSpec> stages;
   std::uint64_t output_every = 1000;        // steps between series rows
   std::uint64_t check_every = 10;           // steps between stop-condition checks
+  std::uint64_t vtk_every = 0;              // steps between ParaView snapshots (0 = none)
   double progress_seconds = 2.0;            // wall-clock seconds between progress lines
 };
 

@@ -507,6 +507,7 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index) {
         }
       }
     }
+    if (vtk_ && sim.step % spec_.vtk_every == 0) vtk_->write(sim);
     if (!quiet && seconds_since(start) - last_progress > spec_.progress_seconds) {
       last_progress = seconds_since(start);
       const double p = (cell.axial_stress(sim) + 2 * cell.radial_stress(sim)) / 3;
@@ -646,6 +647,12 @@ int TriaxialTest::run() {
     load_start_state(spec_.start_state);
   }
   series_ = std::make_unique<SeriesWriter>(dir_ + "/series.csv");
+  if (spec_.vtk_every > 0) {
+    std::vector<Vec3> reference(sim.particles.size());
+    for (std::size_t i = 0; i < sim.particles.size(); ++i) reference[sim.particles.id[i]] = sim.particles.position[i];
+    vtk_ = std::make_unique<VtkSeries>(dir_, std::move(reference));
+    vtk_->write(sim);
+  }
   {
     const TriaxialMeasures m = measure();
     const MicroRow micro = micro_row(sim, lab, m, m, last_snapshot_, have_snapshot_);

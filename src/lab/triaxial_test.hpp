@@ -10,6 +10,7 @@
 
 #include "control/stress_path.hpp"
 #include "engine/simulation.hpp"
+#include "io/vtk_output.hpp"
 #include "lab/protocol.hpp"
 #include "measure/second_order_work.hpp"
 #include "measure/triaxial_measures.hpp"
@@ -83,6 +84,7 @@ class TriaxialTest {
   ProtocolSpec spec_;
   std::string dir_;
   std::unique_ptr<SeriesWriter> series_;
+  std::unique_ptr<VtkSeries> vtk_;
   nlohmann::json preparation_report_;
   WorkSnapshot last_snapshot_;  // W2 window start (the previous series row)
   bool have_snapshot_ = false;

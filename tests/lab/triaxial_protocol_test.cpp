@@ -356,3 +356,38 @@ q_kPa = 120.0
   // tensors here are not exactly coaxial and the contact sample is small (~1000 contacts): 10 %.
   EXPECT_NEAR(a.stress_ratio_estimate() / eta, 1.0, 0.10);
 }
+
+TEST_F(TriaxialLab, ParaViewOutputHoldsParticlesForceChainsAndWalls) {
+  TriaxialTest t = branch("vtk", R"(
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 5.0
+[stages.stop]
+max_steps = 1000
+[output]
+vtk_every = 500
+)");
+  t.run();
+  const std::string dir = temp_dir() + "/vtk/vtk/";
+  auto read = [](const std::string& path) {
+    std::ifstream in(path);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  auto count = [](const std::string& text, const std::string& what) {
+    const auto pos = text.find(what + "=\"");
+    return pos == std::string::npos ? -1L : std::atol(text.c_str() + pos + what.size() + 2);
+  };
+  const std::string particles = read(dir + "particles_000002.vtu");
+  const std::string contacts = read(dir + "contacts_000002.vtu");
+  const std::string walls = read(dir + "walls_000002.vtu");
+  EXPECT_EQ(count(particles, "NumberOfPoints"), static_cast<long>(t.sim.particles.size()));
+  for (const char* field : {"radius", "velocity", "displacement", "contacts"})
+    EXPECT_NE(particles.find(std::string("Name=\"") + field + "\""), std::string::npos) << field;
+  EXPECT_EQ(count(contacts, "NumberOfCells"), static_cast<long>(t.sim.contact_count()));
+  EXPECT_NE(contacts.find("Name=\"normal_force\""), std::string::npos);
+  EXPECT_EQ(count(walls, "NumberOfCells"), 2 + 48);  // two platens and a 48-facet cylinder
+  const std::string pvd = read(dir + "particles.pvd");
+  for (const char* file : {"particles_000000.vtu", "particles_000001.vtu", "particles_000002.vtu"})
+    EXPECT_NE(pvd.find(file), std::string::npos) << file;
+}
