@@ -1,7 +1,16 @@
-// grainlab command line: run, check, bench (more subcommands arrive with the lab and analysis issues).
+// grainlab command line: run, check, bench, plot (more subcommands arrive with the lab and analysis issues).
 #include <CLI/CLI.hpp>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <fmt/format.h>
+#include <vector>
 
 #include <omp.h>
 
@@ -114,6 +123,34 @@ int bench(const BenchOptions& o) {
   return 0;
 }
 
+// `grainlab plot`: the figures of runs, drawn by scripts/plot_run.py with Debian's python3
+// (matplotlib, numpy); GRAINLAB_PLOT_SCRIPT names another script.  Returns the script's status.
+int plot(const std::vector<std::string>& runs, const std::string& out_dir) {
+  std::string script;
+  if (const char* env = std::getenv("GRAINLAB_PLOT_SCRIPT"); env != nullptr && *env != '\0') script = env;
+#ifdef GRAINLAB_SOURCE_DIR
+  else script = GRAINLAB_SOURCE_DIR "/scripts/plot_run.py";
+#endif
+  if (script.empty()) throw std::runtime_error("no plot script: set GRAINLAB_PLOT_SCRIPT");
+  if (!std::filesystem::is_regular_file(script)) throw std::runtime_error("plot script not found: " + script);
+  const std::string python = "/usr/bin/python3";
+  std::vector<std::string> args{python, script};
+  if (!out_dir.empty()) args.insert(args.end(), {"-o", out_dir});
+  args.push_back("--");  // run directories are never taken for options
+  args.insert(args.end(), runs.begin(), runs.end());
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::fflush(stdout);
+  pid_t pid = 0;
+  if (const int e = posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ); e != 0)
+    throw std::runtime_error(fmt::format("cannot run {}: {}", python, std::strerror(e)));
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) throw std::runtime_error(fmt::format("waiting for {}: {}", python, std::strerror(errno)));
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -133,11 +170,18 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--warmup", bench_options.warmup, "untimed steps before the timed ones")->capture_default_str();
   bench_cmd->add_option("--threads", bench_options.threads, "OpenMP threads (0 = OpenMP default)")->capture_default_str();
   bench_cmd->add_option("--skin", bench_options.skin, "Verlet skin, m")->capture_default_str();
+  std::vector<std::string> plot_dirs;
+  std::string plot_out;
+  auto* plot_cmd = app.add_subcommand("plot", "draw the paper's figures of runs (scripts/plot_run.py)");
+  plot_cmd->add_option("runs", plot_dirs, "run directories (series.csv, summary.json)")->required();
+  plot_cmd->add_option("-o,--output", plot_out,
+                       "figure directory (default RUN_DIR/figures, or ./figures-compare for several runs)");
   CLI11_PARSE(app, argc, argv);
   try {
     if (run->parsed()) return is_protocol(file) ? run_protocol(file, out_dir) : run_scene(file, out_dir);
     if (check->parsed()) return is_protocol(file) ? check_protocol(file) : check_scene(file);
     if (bench_cmd->parsed()) return bench(bench_options);
+    if (plot_cmd->parsed()) return plot(plot_dirs, plot_out);
   } catch (const ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;
