@@ -21,6 +21,7 @@
 #include "io/toml_reader.hpp"
 #include "lab/protocol.hpp"
 #include "lab/triaxial_test.hpp"
+#include "util/interrupt.hpp"
 
 using namespace grainlab;
 
@@ -176,12 +177,30 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("runs", plot_dirs, "run directories (series.csv, summary.json)")->required();
   plot_cmd->add_option("-o,--output", plot_out,
                        "figure directory (default RUN_DIR/figures, or ./figures-compare for several runs)");
+  std::string resume_dir;
+  auto* resume_cmd = app.add_subcommand("resume", "continue an interrupted protocol run from its newest valid checkpoint");
+  resume_cmd->add_option("directory", resume_dir, "run directory")->required();
   CLI11_PARSE(app, argc, argv);
+  install_interrupt_handlers();
   try {
     if (run->parsed()) return is_protocol(file) ? run_protocol(file, out_dir) : run_scene(file, out_dir);
     if (check->parsed()) return is_protocol(file) ? check_protocol(file) : check_scene(file);
     if (bench_cmd->parsed()) return bench(bench_options);
+    if (resume_cmd->parsed()) {
+      const int code = TriaxialTest::resume(resume_dir);
+      fmt::print("done: outputs in {}\n", resume_dir);
+      return code;
+    }
     if (plot_cmd->parsed()) return plot(plot_dirs, plot_out);
+  } catch (const Interrupted& e) {
+    const std::string dir = run->parsed() ? out_dir : resume_dir;
+    if (e.checkpoint.empty()) {
+      fmt::print(stderr, "interrupted (signal {}) before the first stage: nothing to resume; run again\n", e.signal);
+    } else {
+      fmt::print(stderr, "interrupted (signal {}): checkpoint {} written, outputs flushed.\nresume with: grainlab resume {}\n",
+                 e.signal, e.checkpoint, dir);
+    }
+    return 3;
   } catch (const ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;

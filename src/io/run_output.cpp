@@ -19,6 +19,28 @@ CsvWriter::CsvWriter(const std::string& path, const std::string& header) : path_
   row(header);
 }
 
+std::unique_ptr<CsvWriter> CsvWriter::resume(const std::string& path, std::uint64_t keep_bytes) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size < keep_bytes)
+    throw std::runtime_error(fmt::format("cannot resume {}: it is shorter than at the checkpoint ({} < {} bytes)", path,
+                                         ec ? 0 : size, keep_bytes));
+  std::filesystem::resize_file(path, keep_bytes, ec);
+  if (ec) throw std::runtime_error(fmt::format("cannot truncate {}: {}", path, ec.message()));
+  std::unique_ptr<CsvWriter> w(new CsvWriter());
+  w->path_ = path;
+  w->file_ = std::fopen(path.c_str(), "a");
+  if (!w->file_) throw std::runtime_error(fmt::format("cannot append to {}: {}", path, std::strerror(errno)));
+  return w;
+}
+
+std::uint64_t CsvWriter::bytes_written() {
+  flush();
+  const long pos = std::ftell(file_);
+  if (pos < 0) throw std::runtime_error(fmt::format("cannot tell position in {}", path_));
+  return static_cast<std::uint64_t>(pos);
+}
+
 CsvWriter::~CsvWriter() {
   if (file_) std::fclose(file_);
 }

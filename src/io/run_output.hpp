@@ -12,6 +12,9 @@ namespace grainlab {
 class CsvWriter {
  public:
   CsvWriter(const std::string& path, const std::string& header);
+  // Continue an existing file after its first `keep_bytes` bytes (later rows are discarded).
+  static std::unique_ptr<CsvWriter> resume(const std::string& path, std::uint64_t keep_bytes);
+  std::uint64_t bytes_written();  // flushes, then the file size
   ~CsvWriter();
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
@@ -20,6 +23,7 @@ class CsvWriter {
 
  private:
   std::string path_;
+  CsvWriter() = default;
   std::FILE* file_ = nullptr;
 };
 

@@ -14,6 +14,10 @@ class VtkSeries {
   // Files go to directory/vtk/; `reference` positions (by particle id) define the displacement.
   VtkSeries(std::string directory, std::vector<Vec3> reference_by_id);
   void write(const Simulation& sim);  // one snapshot: particles, contacts, walls; rewrites the .pvd files
+  // For checkpoints: what the series has written so far.
+  const std::vector<Vec3>& reference() const { return reference_; }
+  const std::vector<std::pair<double, int>>& snapshots() const { return snapshots_; }
+  void set_snapshots(std::vector<std::pair<double, int>> s) { snapshots_ = std::move(s); }
 
  private:
   std::string dir_;

@@ -242,6 +242,13 @@ ProtocolSpec load_protocol(const std::string& file) {
     const auto vtk = t->integer("vtk_every", 0);
     if (vtk < 0) t->fail("vtk_every", "must be >= 0 steps (0 = no ParaView output)");
     p.vtk_every = static_cast<std::uint64_t>(vtk);
+    const auto every_ck = t->integer("checkpoint_every", 200000);
+    if (every_ck <= 0) t->fail("checkpoint_every", "must be > 0 steps");
+    p.checkpoint_every = static_cast<std::uint64_t>(every_ck);
+    p.checkpoint_minutes = t->number("checkpoint_minutes", 10.0);
+    t->require_positive("checkpoint_minutes", p.checkpoint_minutes);
+    p.checkpoints_kept = static_cast<int>(t->integer("checkpoints_kept", 3));
+    if (p.checkpoints_kept < 1) t->fail("checkpoints_kept", "must be >= 1");
     p.progress_seconds = t->number("progress_seconds", 2.0);
     t->require_positive("progress_seconds", p.progress_seconds);
     t->reject_unknown_keys();

@@ -16,13 +16,13 @@
 #include "io/state_file.hpp"
 #include "io/toml_reader.hpp"
 #include "measure/anisotropy.hpp"
+#include "util/interrupt.hpp"
 
 namespace grainlab {
 
 namespace {
 
 constexpr double kPa = 1e3;
-using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 }  // namespace
@@ -65,8 +65,7 @@ struct MicroRow {
 
 class SeriesWriter {
  public:
-  explicit SeriesWriter(const std::string& path)
-      : csv_(path,
+  static constexpr const char* kHeader =
              "time_s,step,stage,stage_index,axial_strain,radial_strain,volumetric_strain,stage_axial_strain,"
              "void_ratio,void_ratio_interior,height_m,radius_m,"
              "sxx_contacts_kPa,syy_contacts_kPa,szz_contacts_kPa,sxy_contacts_kPa,sxz_contacts_kPa,syz_contacts_kPa,"
@@ -75,7 +74,10 @@ class SeriesWriter {
              "unbalanced_force_ratio,kinetic_energy_J,time_step_s,inertial_number,coordination,"
              "particle_contacts,wall_contacts,coordination_mechanical,fabric_deviatoric,a_c,a_c_invariant,a_n,a_t,"
              "w2_particle_scale_J,w2_normalized,w2_negative_fraction,w2_contact_term_J,w2_particle_term_J,"
-             "w2_wall_term_J,d2W_macro_Pa,dq_dp,w2_window_steps") {}
+             "w2_wall_term_J,d2W_macro_Pa,dq_dp,w2_window_steps";
+  explicit SeriesWriter(const std::string& path) : csv_(std::make_unique<CsvWriter>(path, kHeader)) {}
+  SeriesWriter(const std::string& path, std::uint64_t keep_bytes) : csv_(CsvWriter::resume(path, keep_bytes)) {}
+  std::uint64_t bytes_written() { return csv_->bytes_written(); }
   void row(const Simulation& sim, const LabState& lab, const TriaxialMeasures& m, const std::string& stage,
            std::size_t stage_index, double stage_axial_strain, double inertial_number, const MicroRow& micro) {
     const double ea = 1.0 - m.height / lab.reference_height;   // (H0 - H)/H0, compression +
@@ -84,7 +86,7 @@ class SeriesWriter {
                                 (lab.reference_height * lab.reference_radius * lab.reference_radius);
     const auto& s = m.stress_contacts;
     auto eta = [](const StressInvariants& i) { return i.mean != 0 ? i.deviator / i.mean : 0.0; };
-    csv_.row(fmt::format(
+    csv_->row(fmt::format(
         "{:.9e},{},{},{},{:.9e},{:.9e},{:.9e},{:.9e},{:.6f},{:.6f},{:.9e},{:.9e},"
         "{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},"
         "{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6e},{:.6e},{:.6e},{:.6e},{:.5f},{},{}",
@@ -102,10 +104,10 @@ class SeriesWriter {
                          micro.work.contact_term, micro.work.particle_term, micro.work.wall_term, micro.macro_work,
                          micro.dq_dp, micro.window_steps));
   }
-  void flush() { csv_.flush(); }
+  void flush() { csv_->flush(); }
 
  private:
-  CsvWriter csv_;
+  std::unique_ptr<CsvWriter> csv_;
 };
 
 // Micromechanics for a row; `previous`/`snapshot` describe the previous row (window start).
@@ -404,33 +406,64 @@ double TriaxialTest::run_compaction_trial(const Simulation& grown, double fricti
   return m.void_ratio_chamber;
 }
 
-StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index) {
+StatePoint state_point(const Simulation& sim, const TriaxialMeasures& m, const LabState& lab) {
+  StatePoint o;
+  o.found = true;
+  o.time = sim.time, o.step = sim.step, o.p = m.contacts.mean, o.q = m.contacts.deviator;
+  o.eta = m.contacts.mean != 0 ? m.contacts.deviator / m.contacts.mean : 0.0;
+  o.void_ratio = m.void_ratio_chamber, o.coordination = m.coordination;
+  o.axial_strain = 1.0 - m.height / lab.reference_height;
+  return o;
+}
+
+StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index, const StageRuntime* resume) {
   StageResult result;
   result.name = stage.name;
   result.type = stage_type_name(stage.type);
   const auto start = Clock::now();
-  const double t0 = sim.time;
-  const std::uint64_t step0 = sim.step;
   const TriaxialCell& cell = lab.cell;
-  const double height0 = cell.height(sim), volume0 = cell.volume(sim);
-  const double p0 = (cell.axial_stress(sim) + 2 * cell.radial_stress(sim)) / 3;
-  const double confining = stage.confining_stress.value_or(cell.radial_stress(sim));
-  const double held_q = stage.held_q.value_or(cell.axial_stress(sim) - cell.radial_stress(sim));
-  const double mean_target = stage.mean_stress.value_or(p0);
+  StageRuntime rt;
+  if (resume) {
+    rt = *resume;
+  } else {
+    rt.t0 = sim.time;
+    rt.step0 = sim.step;
+    rt.height0 = cell.height(sim);
+    rt.volume0 = cell.volume(sim);
+    rt.p0 = (cell.axial_stress(sim) + 2 * cell.radial_stress(sim)) / 3;
+    rt.confining = stage.confining_stress.value_or(cell.radial_stress(sim));
+    rt.held_q = stage.held_q.value_or(cell.axial_stress(sim) - cell.radial_stress(sim));
+    rt.mean_target = stage.mean_stress.value_or(rt.p0);
+    rt.last_time = sim.time;
+    rt.start = state_point(sim, measure(), lab);
+  }
+  const double t0 = rt.t0, height0 = rt.height0, volume0 = rt.volume0, p0 = rt.p0, confining = rt.confining,
+               held_q = rt.held_q, mean_target = rt.mean_target;
+  const std::uint64_t step0 = rt.step0;
+  double& last_strain = rt.last_strain;
+  double& last_time = rt.last_time;
+  int& calm_checks = rt.calm_checks;
+  int& negative_run = rt.negative_run;
+  bool& warned_inertia = rt.warned_inertia;
   result.held_q = held_q;
   const double density = spec_.grain.density * lab.density_scaling;
-
   DirectionDrive axial, radial;
-  bool warned_inertia = false;
-  double last_progress = 0.0, last_strain = 0.0, last_time = sim.time;
-  int calm_checks = 0;
+  double last_progress = 0.0;
   constexpr int kSustainedWindows = 3;  // physics.md §6.2: k = 3 consecutive negative windows
-  int negative_run = 0;
-  StageResult::Onset run_start;
-  result.start = measure();
-  result.start_time = sim.time;
-  result.start_step = sim.step;
+  std::uint64_t steps_this_session = 0;
   for (;;) {
+    // Checkpoints (protocol stages only, not preparation): periodic, or on SIGINT/SIGTERM.
+    if (series_) {
+      const int signal = interrupt_signal().load();
+      const bool due = (sim.step - step0) > 0 && ((sim.step - step0) % spec_.checkpoint_every == 0 ||
+                                                  seconds_since(last_checkpoint_) > 60.0 * spec_.checkpoint_minutes);
+      if (signal || due) {
+        const std::string path = write_checkpoint(index - 1, &rt);
+        if (signal) throw Interrupted{signal, path};
+      }
+    } else if (interrupt_signal().load()) {
+      throw Interrupted{interrupt_signal().load(), ""};
+    }
     // Stage law: the targets of the two directions for the next step (wall stresses control).
     const double sigma_a = cell.axial_stress(sim), sigma_r = cell.radial_stress(sim);
     const double stage_time = sim.time - t0;
@@ -488,20 +521,11 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index) {
       series_->row(sim, lab, m, stage.name, index, stage_axial_strain, inertial, micro);
       // Instability: W2^P < 0 in a shearing stage (physics.md §6.2).
       if (stage.type != StageType::isotropic && micro.window_steps > 0) {
-        auto onset_here = [&] {
-          StageResult::Onset o;
-          o.found = true;
-          o.time = sim.time, o.step = sim.step, o.p = m.contacts.mean, o.q = m.contacts.deviator;
-          o.eta = m.contacts.mean != 0 ? m.contacts.deviator / m.contacts.mean : 0.0;
-          o.void_ratio = m.void_ratio_chamber, o.coordination = m.coordination;
-          o.axial_strain = 1.0 - m.height / lab.reference_height;
-          return o;
-        };
         if (micro.work.particle_scale < 0) {
-          if (!result.first_negative.found) result.first_negative = onset_here();
-          if (negative_run == 0) run_start = onset_here();
+          if (!rt.first_negative.found) rt.first_negative = state_point(sim, m, lab);
+          if (negative_run == 0) rt.run_start = state_point(sim, m, lab);
           ++negative_run;
-          if (negative_run == kSustainedWindows && !result.sustained.found) result.sustained = run_start;
+          if (negative_run == kSustainedWindows && !rt.sustained.found) rt.sustained = rt.run_start;
         } else {
           negative_run = 0;
         }
@@ -535,7 +559,7 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index) {
     else if (stage.type == StageType::csd && stage.csd_mode == CsdMode::mean_stress_ramp &&
              p0 - stage.mean_stress_rate * (sim.time - t0) - held_q / 3 <= 0)
       reason = "confining stress target reached zero";
-    else if (c.instability && result.sustained.found) reason = "instability (sustained negative W2^P)";
+    else if (c.instability && rt.sustained.found) reason = "instability (sustained negative W2^P)";
     else if (c.equilibrium) {
       const double tol = spec_.specimen ? spec_.specimen->stress_tolerance : 0.005;
       const double limit = !spec_.specimen ? 0.01
@@ -552,6 +576,9 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index) {
       break;
     }
   }
+  result.start = rt.start;
+  result.first_negative = rt.first_negative;
+  result.sustained = rt.sustained;
   result.steps = sim.step - step0;
   result.simulated_seconds = sim.time - t0;
   result.wall_seconds = seconds_since(start);
@@ -560,55 +587,46 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index) {
   return result;
 }
 
+nlohmann::json TriaxialTest::stage_json(const StageResult& r) const {
+  const auto& m = r.end;
+  auto onset = [&](const StatePoint& o) {
+    if (!o.found) return nlohmann::json();
+    return nlohmann::json{{"time_s", o.time},       {"step", o.step},
+                          {"p_kPa", o.p / kPa},     {"q_kPa", o.q / kPa},
+                          {"eta", o.eta},           {"void_ratio", o.void_ratio},
+                          {"coordination", o.coordination}, {"axial_strain", o.axial_strain}};
+  };
+  nlohmann::json j{{"name", r.name},
+                   {"start", onset(r.start)},
+                   {"instability", r.type == "isotropic" ? nlohmann::json()
+                                                          : nlohmann::json{{"first_negative", onset(r.first_negative)},
+                                                                           {"sustained", onset(r.sustained)}}},
+                   {"type", r.type},
+                   {"stop_reason", r.stop_reason},
+                   {"steps", r.steps},
+                   {"simulated_seconds", r.simulated_seconds},
+                   {"wall_seconds", r.wall_seconds},
+                   {"end",
+                    {{"p_walls_kPa", m.walls.mean / kPa},
+                     {"q_walls_kPa", m.walls.deviator / kPa},
+                     {"p_contacts_kPa", m.contacts.mean / kPa},
+                     {"q_contacts_kPa", m.contacts.deviator / kPa},
+                     {"eta_contacts", m.contacts.mean > 0 ? m.contacts.deviator / m.contacts.mean : 0.0},
+                     {"void_ratio", m.void_ratio_chamber},
+                     {"void_ratio_interior", m.void_ratio_interior},
+                     {"axial_strain", 1 - m.height / lab.reference_height},
+                     {"coordination", m.coordination},
+                     {"unbalanced_force_ratio", m.unbalanced_force_ratio}}}};
+  if (r.type == "csd") j["held_q_kPa"] = r.held_q / kPa;
+  return j;
+}
+
 void TriaxialTest::write_summary(double wall_seconds) const {
   nlohmann::json s;
   s["protocol"] = spec_.file;
   if (spec_.specimen) s["preparation"] = preparation_report_;
   else s["start_state"] = spec_.start_state;
-  s["stages"] = nlohmann::json::array();
-  for (const StageResult& r : stage_results) {
-    const auto& m = r.end;
-    auto state = [&](const TriaxialMeasures& m, double time, std::uint64_t step) {
-      return nlohmann::json{{"time_s", time},
-                            {"step", step},
-                            {"p_kPa", m.contacts.mean / kPa},
-                            {"q_kPa", m.contacts.deviator / kPa},
-                            {"eta", m.contacts.mean > 0 ? m.contacts.deviator / m.contacts.mean : 0.0},
-                            {"void_ratio", m.void_ratio_chamber},
-                            {"coordination", m.coordination},
-                            {"axial_strain", 1 - m.height / lab.reference_height}};
-    };
-    auto onset = [&](const StageResult::Onset& o) {
-      if (!o.found) return nlohmann::json();
-      return nlohmann::json{{"time_s", o.time},       {"step", o.step},
-                            {"p_kPa", o.p / kPa},     {"q_kPa", o.q / kPa},
-                            {"eta", o.eta},           {"void_ratio", o.void_ratio},
-                            {"coordination", o.coordination}, {"axial_strain", o.axial_strain}};
-    };
-    nlohmann::json j{{"name", r.name},
-                     {"start", state(r.start, r.start_time, r.start_step)},
-                     {"instability", r.type == "isotropic" ? nlohmann::json()
-                                                            : nlohmann::json{{"first_negative", onset(r.first_negative)},
-                                                                             {"sustained", onset(r.sustained)}}},
-                     {"type", r.type},
-                     {"stop_reason", r.stop_reason},
-                     {"steps", r.steps},
-                     {"simulated_seconds", r.simulated_seconds},
-                     {"wall_seconds", r.wall_seconds},
-                     {"end",
-                      {{"p_walls_kPa", m.walls.mean / kPa},
-                       {"q_walls_kPa", m.walls.deviator / kPa},
-                       {"p_contacts_kPa", m.contacts.mean / kPa},
-                       {"q_contacts_kPa", m.contacts.deviator / kPa},
-                       {"eta_contacts", m.contacts.mean > 0 ? m.contacts.deviator / m.contacts.mean : 0.0},
-                       {"void_ratio", m.void_ratio_chamber},
-                       {"void_ratio_interior", m.void_ratio_interior},
-                       {"axial_strain", 1 - m.height / lab.reference_height},
-                       {"coordination", m.coordination},
-                       {"unbalanced_force_ratio", m.unbalanced_force_ratio}}}};
-    if (r.type == "csd") j["held_q_kPa"] = r.held_q / kPa;
-    s["stages"].push_back(j);
-  }
+  s["stages"] = completed_;
   s["warnings"] = warnings_;
   s["wall_seconds"] = wall_seconds;
   std::ofstream(dir_ + "/summary.json") << s.dump(2) << "\n";
@@ -640,6 +658,9 @@ int TriaxialTest::run() {
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw std::runtime_error(fmt::format("cannot create output directory {}: {}", dir_, ec.message()));
+  // The protocol travels with its outputs: `grainlab resume` reads it from there.
+  if (std::filesystem::absolute(spec_.file) != std::filesystem::absolute(dir_ + "/protocol.toml"))
+    std::filesystem::copy_file(spec_.file, dir_ + "/protocol.toml", std::filesystem::copy_options::overwrite_existing, ec);
   if (spec_.specimen) {
     prepare();
     save(dir_ + "/consolidated.state");
@@ -659,22 +680,146 @@ int TriaxialTest::run() {
     last_row_ = m;
     series_->row(sim, lab, m, "start", 0, 0.0, 0.0, micro);
   }
-  for (std::size_t i = 0; i < spec_.stages.size(); ++i) {
+  return run_stages(0, nullptr, start);
+}
+
+int TriaxialTest::run_stages(std::size_t first_stage, const StageRuntime* runtime, Clock::time_point start) {
+  for (std::size_t i = first_stage; i < spec_.stages.size(); ++i) {
     const StageSpec& stage = spec_.stages[i];
     if (!quiet) fmt::print("stage {}/{}: {} ({})\n", i + 1, spec_.stages.size(), stage.name, stage_type_name(stage.type));
-    stage_results.push_back(run_stage(stage, i + 1));
+    stage_results.push_back(run_stage(stage, i + 1, i == first_stage ? runtime : nullptr));
     const StageResult& r = stage_results.back();
     if (!quiet)
       fmt::print("  end of {}: {} after {} steps ({:.2f} s wall): p' = {:.1f} kPa, q = {:.1f} kPa, e = {:.4f}\n",
                  stage.name, r.stop_reason, r.steps, r.wall_seconds, r.end.walls.mean / kPa, r.end.walls.deviator / kPa,
                  r.end.void_ratio_chamber);
+    completed_.push_back(stage_json(r));
     if (!stage.save_state.empty()) save(dir_ + "/" + stage.save_state);
     write_summary(seconds_since(start));
+    write_checkpoint(i + 1, nullptr);  // at every stage end
   }
   series_->flush();
   write_summary(seconds_since(start));
   write_manifest(seconds_since(start));
   return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Checkpoints: the model state plus a run block (stage index and runtime, finished stages, the
+// second-order-work window start, the size of series.csv), written atomically, the last few kept.
+
+namespace {
+constexpr std::uint32_t kRunBlockVersion = 1;
+
+std::vector<std::string> checkpoints_newest_first(const std::string& dir) {
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/checkpoints", ec))
+    if (e.path().extension() == ".state") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end(), std::greater<>());  // step-NNNNNNNNNNNN.state: names sort by step
+  return files;
+}
+}  // namespace
+
+std::string TriaxialTest::write_checkpoint(std::size_t next_stage, const StageRuntime* runtime) {
+  BinaryWriter w;
+  w.vec(lab.serialize());
+  w.pod(kRunBlockVersion);
+  w.pod<std::uint64_t>(next_stage);
+  w.pod<std::uint8_t>(runtime != nullptr);
+  if (runtime) w.pod(*runtime);
+  w.str(nlohmann::json(completed_).dump());
+  w.str(nlohmann::json(warnings_).dump());
+  w.str(preparation_report_.dump());
+  w.pod<std::uint8_t>(have_snapshot_);
+  w.vec(last_snapshot_.contact_key); w.vec(last_snapshot_.contact_force); w.vec(last_snapshot_.contact_branch);
+  w.vec(last_snapshot_.wall_key); w.vec(last_snapshot_.wall_force); w.vec(last_snapshot_.position);
+  w.vec(last_snapshot_.resultant); w.pod(last_snapshot_.time); w.pod(last_snapshot_.step);
+  w.pod(last_row_.height); w.pod(last_row_.radius);
+  for (int i = 0; i < 9; ++i) w.pod(last_row_.stress_contacts.data()[i]);
+  w.pod(last_row_.contacts.mean); w.pod(last_row_.contacts.deviator);
+  w.pod<std::uint64_t>(series_->bytes_written());
+  w.pod<std::uint8_t>(vtk_ != nullptr);
+  if (vtk_) {
+    w.vec(vtk_->reference());
+    std::vector<double> times;
+    std::vector<std::int32_t> indices;
+    for (const auto& [t, i] : vtk_->snapshots()) times.push_back(t), indices.push_back(i);
+    w.vec(times);
+    w.vec(indices);
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir_ + "/checkpoints", ec);
+  const std::string path = fmt::format("{}/checkpoints/step-{:012d}.state", dir_, sim.step);
+  save_state(path, sim, w.bytes());
+  const auto files = checkpoints_newest_first(dir_);
+  for (std::size_t k = static_cast<std::size_t>(spec_.checkpoints_kept); k < files.size(); ++k)
+    std::filesystem::remove(files[k], ec);
+  last_checkpoint_ = Clock::now();
+  return path;
+}
+
+void TriaxialTest::restore_checkpoint(const std::vector<char>& block) {
+  BinaryReader r(block.data(), block.size());
+  lab = LabState::deserialize(r.vec<char>());
+  if (r.pod<std::uint32_t>() != kRunBlockVersion) throw std::runtime_error("unsupported checkpoint run block");
+  (void)r.pod<std::uint64_t>();  // read by resume()
+  if (r.pod<std::uint8_t>()) (void)r.pod<StageRuntime>();
+  completed_ = nlohmann::json::parse(r.str()).get<std::vector<nlohmann::json>>();
+  warnings_ = nlohmann::json::parse(r.str()).get<std::vector<std::string>>();
+  preparation_report_ = nlohmann::json::parse(r.str());
+  have_snapshot_ = r.pod<std::uint8_t>();
+  last_snapshot_.contact_key = r.vec<std::uint64_t>(); last_snapshot_.contact_force = r.vec<Vec3>();
+  last_snapshot_.contact_branch = r.vec<Vec3>(); last_snapshot_.wall_key = r.vec<std::uint64_t>();
+  last_snapshot_.wall_force = r.vec<Vec3>(); last_snapshot_.position = r.vec<Vec3>();
+  last_snapshot_.resultant = r.vec<Vec3>(); last_snapshot_.time = r.pod<double>();
+  last_snapshot_.step = r.pod<std::uint64_t>();
+  last_row_.height = r.pod<double>(); last_row_.radius = r.pod<double>();
+  for (int i = 0; i < 9; ++i) last_row_.stress_contacts.data()[i] = r.pod<double>();
+  last_row_.contacts.mean = r.pod<double>(); last_row_.contacts.deviator = r.pod<double>();
+  checkpoint_series_bytes_ = r.pod<std::uint64_t>();
+  if (r.pod<std::uint8_t>()) {
+    std::vector<Vec3> reference = r.vec<Vec3>();
+    const auto times = r.vec<double>();
+    const auto indices = r.vec<std::int32_t>();
+    std::vector<std::pair<double, int>> snapshots;
+    for (std::size_t k = 0; k < times.size() && k < indices.size(); ++k) snapshots.push_back({times[k], indices[k]});
+    vtk_ = std::make_unique<VtkSeries>(dir_, std::move(reference));
+    vtk_->set_snapshots(std::move(snapshots));
+  }
+}
+
+int TriaxialTest::resume(const std::string& directory, bool quiet) {
+  const auto start = Clock::now();
+  const std::string protocol = directory + "/protocol.toml";
+  if (!std::filesystem::exists(protocol))
+    throw std::runtime_error(fmt::format("{}: no protocol.toml — not a grainlab protocol run directory", directory));
+  TriaxialTest test(load_protocol(protocol), directory);
+  test.quiet = quiet;
+  const auto files = checkpoints_newest_first(directory);
+  if (files.empty()) throw std::runtime_error(fmt::format("{}: no checkpoint to resume from", directory));
+  for (const std::string& file : files) {
+    std::vector<char> block;
+    try {
+      load_state(file, test.sim, block);
+      test.restore_checkpoint(block);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "warning: {}; trying an older checkpoint\n", e.what());
+      continue;
+    }
+    BinaryReader r(block.data(), block.size());
+    (void)r.vec<char>();
+    (void)r.pod<std::uint32_t>();
+    const auto next_stage = r.pod<std::uint64_t>();
+    StageRuntime runtime;
+    const bool mid_stage = r.pod<std::uint8_t>();
+    if (mid_stage) runtime = r.pod<StageRuntime>();
+    if (test.spec_.threads > 0) omp_set_num_threads(test.spec_.threads);
+    test.series_ = std::make_unique<SeriesWriter>(directory + "/series.csv", test.checkpoint_series_bytes_);
+    if (!quiet) fmt::print("resuming {} from {} (step {}, stage {})\n", directory, file, test.sim.step, next_stage + 1);
+    return test.run_stages(next_stage, mid_stage ? &runtime : nullptr, start);
+  }
+  throw std::runtime_error(fmt::format("{}: no valid checkpoint (all {} unreadable)", directory, files.size()));
 }
 
 }  // namespace grainlab
