@@ -1,0 +1,122 @@
+// A run stopped by SIGINT or killed by SIGKILL at a random moment and resumed with
+// `grainlab resume` writes exactly the series of the run that never stopped.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+namespace {
+
+std::string dir() {
+  const auto d = std::filesystem::temp_directory_path() / "grainlab-resume-tests";
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+int shell(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+const std::string kBinary = GRAINLAB_BINARY;
+
+}  // namespace
+
+TEST(Resume, AfterSigintAndSigkillSeriesIsIdenticalAndCorruptCheckpointsAreRefused) {
+  const std::string d = dir();
+  std::filesystem::remove_all(d + "/prep");
+  std::ofstream(d + "/prep.toml") << R"(
+[specimen]
+particles = 400
+grading_diameter_mm = [0.15, 0.30]
+grading_passing_percent = [0.0, 100.0]
+allow_small_diameter_ratio = true
+p0_kPa = 200.0
+compaction_friction = 0.1
+growth_steps = 2000
+)";
+  ASSERT_EQ(shell(kBinary + " run " + d + "/prep.toml -o " + d + "/prep > /dev/null"), 0);
+  std::ofstream(d + "/test.toml") << "[start]\nstate = \"" + d + "/prep/consolidated.state\"\n" + R"(
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 5.0
+[stages.stop]
+q_kPa = 60.0
+[[stages]]
+name = "csd"
+type = "csd"
+csd_mode = "mean_stress_ramp"
+mean_stress_rate_kPa_s = 20000.0
+[stages.stop]
+max_steps = 50000
+[output]
+every = 200
+checkpoint_every = 2500
+)";
+  for (const char* name : {"whole", "sigint", "sigkill"}) std::filesystem::remove_all(d + "/" + name);
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(shell(kBinary + " run " + d + "/test.toml -o " + d + "/whole > /dev/null"), 0);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string reference = read(d + "/whole/series.csv");
+  ASSERT_GT(reference.size(), 1000u);
+
+  std::random_device device;
+  std::mt19937 random(device());
+  std::uniform_real_distribution<double> moment(0.2 * seconds, 0.8 * seconds);
+  for (const char* signal : {"INT", "KILL"}) {
+    const std::string out = d + (signal[0] == 'I' ? "/sigint" : "/sigkill");
+    const double delay = moment(random);
+    const int code = shell("timeout -s " + std::string(signal) + " " + std::to_string(delay) + " " + kBinary + " run " +
+                           d + "/test.toml -o " + out + " > " + out + ".log 2>&1");
+    const std::string log = read(out + ".log");
+    std::printf("  SIG%s after %.2f s of a %.2f s run: exit %d\n", signal, delay, seconds, code);
+    if (signal[0] == 'I') {
+      // timeout reports 124 when it had to send the signal; the run itself says how to resume.
+      EXPECT_NE(log.find("resume with: grainlab resume " + out), std::string::npos) << log;
+    }
+    ASSERT_EQ(shell(kBinary + " resume " + out + " > " + out + ".resume.log 2>&1"), 0) << read(out + ".resume.log");
+    EXPECT_TRUE(read(out + "/series.csv") == reference) << "series differ after SIG" << signal;
+  }
+
+  // A corrupt newest checkpoint is detected and resume falls back to the previous one.
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(d + "/whole/checkpoints")) files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  ASSERT_GE(files.size(), 2u);
+  // Flip one byte in the middle of the newest checkpoint: the checksum must catch it.
+  {
+    std::fstream f(files.back(), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(0, std::ios::end);
+    const auto size = static_cast<long>(f.tellg());
+    f.seekp(size / 2);
+    char c;
+    f.seekg(size / 2);
+    f.get(c);
+    f.seekp(size / 2);
+    f.put(static_cast<char>(c ^ 0x5a));
+  }
+  const std::string log = d + "/fallback.log";
+  EXPECT_EQ(shell(kBinary + " resume " + d + "/whole > " + log + " 2>&1"), 0);
+  const std::string text = read(log);
+  EXPECT_NE(text.find("checksum mismatch"), std::string::npos) << text;
+  EXPECT_NE(text.find(files[files.size() - 2]), std::string::npos) << text;  // resumed from the previous one
+  // Truncated: refused with a clear message too (the resumed run above rewrote the checkpoints).
+  files.clear();
+  for (const auto& e : std::filesystem::directory_iterator(d + "/whole/checkpoints")) files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  std::filesystem::resize_file(files.back(), 100);
+  shell(kBinary + " resume " + d + "/whole > " + log + " 2>&1");
+  EXPECT_NE(read(log).find("checksum mismatch"), std::string::npos) << read(log);
+}
