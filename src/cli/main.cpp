@@ -21,6 +21,11 @@
 #include "io/toml_reader.hpp"
 #include "lab/protocol.hpp"
 #include "lab/triaxial_test.hpp"
+#include "integrate/time_step.hpp"
+#include "io/state_file.hpp"
+#include "lab/psd.hpp"
+#include <algorithm>
+#include <cmath>
 #include "util/interrupt.hpp"
 
 using namespace grainlab;
@@ -46,7 +51,11 @@ int run_scene(const std::string& file, const std::string& out_dir) {
   output.write(sim);
   for (std::uint64_t s = 0; s < scene.steps; ++s) {
     sim.advance();
-    if (sim.step % scene.output.every == 0 || s + 1 == scene.steps) output.write(sim);
+    if (sim.step % scene.output.every == 0 || s + 1 == scene.steps) {
+      if (const std::string problem = sim.check_health(); !problem.empty())
+        throw std::runtime_error("the simulation blew up at " + problem);
+      output.write(sim);
+    }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   output.finish(sim, seconds);
@@ -72,12 +81,56 @@ int run_protocol(const std::string& file, const std::string& out_dir) {
 
 int check_protocol(const std::string& file) {
   const ProtocolSpec spec = load_protocol(file);
-  fmt::print("{}: valid protocol — {}, {} stages:", file,
-             spec.specimen ? fmt::format("new specimen at p'0 = {} kPa", spec.specimen->confining_stress / 1e3)
-                           : "starts from " + spec.start_state,
-             spec.stages.size());
-  for (const auto& s : spec.stages) fmt::print(" {} ({})", s.name, stage_type_name(s.type));
-  fmt::print("\n");
+  fmt::print("{}: valid protocol, {} stages\n", file, spec.stages.size());
+  std::size_t particles = 0;
+  double time_step = 0.0;
+  if (spec.specimen) {
+    // The same sizes the preparation will draw (same seed), and the geometry they imply.
+    const SpecimenSpec& s = *spec.specimen;
+    Random random{s.seed};
+    std::vector<double> d = s.grading.sample(s.particle_count > 0 ? s.particle_count : 1, random);
+    double solid = 0.0;
+    for (double x : d) solid += M_PI / 6 * x * x * x;
+    const double e = s.target_void_ratio.value_or(0.6);
+    double diameter = s.diameter;
+    if (s.particle_count > 0) diameter = std::cbrt(4 * solid * (1 + e) / (M_PI * s.height_to_diameter));
+    else particles = static_cast<std::size_t>(M_PI / 4 * diameter * diameter * s.height_to_diameter * diameter / (1 + e) /
+                                              (solid / d.size()));
+    if (s.particle_count > 0) particles = s.particle_count;
+    const double d_max = *std::max_element(d.begin(), d.end());
+    time_step = spec.time_step_factor * rayleigh_time_step(0.5 * s.grading.min_diameter(), spec.grain.density * spec.density_scaling,
+                                                           spec.grain.shear_modulus, spec.grain.poisson_ratio);
+    fmt::print("  specimen: {} particles, D = {:.3f} mm, H = {:.3f} mm at e = {}, D/d_max = {:.2f} (criterion {}{}), "
+               "p'0 = {} kPa\n",
+               particles, diameter * 1e3, diameter * s.height_to_diameter * 1e3, e, diameter / d_max, s.min_diameter_ratio,
+               diameter / d_max < s.min_diameter_ratio ? (s.allow_small_diameter_ratio ? ", overridden" : ", WILL BE REFUSED") : "",
+               s.confining_stress / 1e3);
+  } else {
+    Simulation sim;
+    std::vector<char> extra;
+    load_state(spec.start_state, sim, extra);
+    particles = sim.particles.size();
+    time_step = sim.settings.time_step;
+    fmt::print("  starts from {}: {} particles at step {}\n", spec.start_state, particles, sim.step);
+  }
+  fmt::print("  time step {:.4g} s ({} x the Rayleigh step of the smallest sphere)\n", time_step, spec.time_step_factor);
+  // Nominal cost, measured on the development machine for a 3,000-sphere specimen; run
+  // `grainlab bench` for this machine's figure.
+  constexpr double kMicrosecondsPerParticleStep = 0.25;
+  for (const StageSpec& st : spec.stages) {
+    double steps = NAN;
+    if (st.stop.max_steps) steps = static_cast<double>(*st.stop.max_steps);
+    if (st.stop.axial_strain && st.axial_strain_rate > 0)
+      steps = std::min(std::isnan(steps) ? INFINITY : steps, *st.stop.axial_strain / (st.axial_strain_rate * time_step));
+    if (st.stop.time) steps = std::min(std::isnan(steps) ? INFINITY : steps, *st.stop.time / time_step);
+    if (std::isnan(steps))
+      fmt::print("  stage {} ({}): ends on a stress or instability condition; length not known in advance\n", st.name,
+                 stage_type_name(st.type));
+    else
+      fmt::print("  stage {} ({}): at most {:.3g} steps, about {:.0f} s at {} us per particle-step\n", st.name,
+                 stage_type_name(st.type), steps, steps * particles * kMicrosecondsPerParticleStep * 1e-6,
+                 kMicrosecondsPerParticleStep);
+  }
   return 0;
 }
 

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <fmt/format.h>
 #include <stdexcept>
 
 #include "contact/hertz_mindlin.hpp"
@@ -161,6 +162,32 @@ double Simulation::elastic_energy() const {
       e += energy(cp, cp.radius_factor * particles.radius[i], walls[w].contact_overlap[c]);
     }
   return e;
+}
+
+std::string Simulation::check_health(double max_overlap_ratio) const {
+  const Particles& p = particles;
+  auto finite = [](const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!finite(p.position[i]) || !finite(p.velocity[i]) || !finite(p.angular_velocity[i]) || !finite(p.force[i]))
+      return fmt::format("step {}: particle {} has a non-finite position, velocity or force; the time step ({:.3g} s) "
+                         "is probably too large or a servo gain too high", step, p.id[i], settings.time_step);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::uint32_t k = neighbors.row_start[i]; k < neighbors.row_start[i + 1]; ++k) {
+      if (!pair_results.touching[k]) continue;
+      const std::uint32_t j = neighbors.partner[k];
+      const double limit = max_overlap_ratio * std::min(p.radius[i], p.radius[j]);
+      if (pair_results.overlap[k] > limit)
+        return fmt::format("step {}: particles {} and {} overlap by {:.3g} m, over {} of the smaller radius: the "
+                           "specimen is being loaded too fast or the time step ({:.3g} s) is too large",
+                           step, p.id[i], p.id[j], pair_results.overlap[k], max_overlap_ratio, settings.time_step);
+    }
+  for (const Wall& w : walls)
+    for (std::size_t c = 0; c < w.candidates.particle.size(); ++c)
+      if (w.contact_overlap[c] > max_overlap_ratio * p.radius[w.candidates.particle[c]])
+        return fmt::format("step {}: particle {} overlaps wall '{}' by {:.3g} m, over {} of its radius: the wall moves "
+                           "too fast (servo velocity cap, strain rate) or the time step is too large",
+                           step, p.id[w.candidates.particle[c]], w.name, w.contact_overlap[c], max_overlap_ratio);
+  return "";
 }
 
 std::size_t Simulation::contact_count() const {

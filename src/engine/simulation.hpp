@@ -69,6 +69,10 @@ class Simulation {
   // from outside the step loop).
   void invalidate_neighbors();
 
+  // Numerical health: empty if fine, otherwise what went wrong, where, and the likely remedy
+  // (non-finite state, or an overlap beyond `max_overlap_ratio` of the smaller radius).
+  std::string check_health(double max_overlap_ratio = 0.1) const;
+
   // Diagnostics.
   double kinetic_energy() const;        // J, translational + rotational, on-step velocity estimate
   double elastic_energy() const;        // J, normal springs of grain and wall contacts

@@ -1,6 +1,7 @@
 #include "lab/triaxial_test.hpp"
 
 #include <omp.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -499,9 +500,15 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index, c
     }
     apply_drive(sim, cell, axial, radial, spec_.servo, volume0);
     sim.advance();
+    ++steps_this_session;
     const std::uint64_t stage_steps = sim.step - step0;
     const double stage_axial_strain = 1.0 - cell.height(sim) / height0;
 
+    if (sim.step % spec_.output_every == 0) {
+      if (const std::string problem = sim.check_health(); !problem.empty())
+        throw std::runtime_error(fmt::format("the simulation blew up at {} — stopped{}", problem,
+                                             series_ ? "; the last good checkpoint is in " + dir_ + "/checkpoints" : ""));
+    }
     if (series_ && sim.step % spec_.output_every == 0) {
       const TriaxialMeasures m = measure();
       const double strain_rate = std::abs(stage_axial_strain - last_strain) / std::max(sim.time - last_time, 1e-300);
@@ -536,10 +543,25 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index, c
       last_progress = seconds_since(start);
       const double p = (cell.axial_stress(sim) + 2 * cell.radial_stress(sim)) / 3;
       const double q = cell.axial_stress(sim) - cell.radial_stress(sim);
-      fmt::print("[{} {}] step {} t = {:.4e} s  eps_a = {:.4f} %  p' = {:.1f} kPa  q = {:.1f} kPa  eta = {:.3f}  "
-                 "unbalanced {:.1e}  {:.0f} steps/s\n",
-                 stage_type_name(stage.type), stage.name, stage_steps, sim.time - t0, 100 * stage_axial_strain, p / kPa,
-                 q / kPa, p > 0 ? q / p : 0.0, measure().unbalanced_force_ratio, stage_steps / last_progress);
+      // Progress towards the nearest stop condition that has a measurable distance.
+      const StopConditions& c = stage.stop;
+      double done = 0.0;
+      auto towards = [&](double value) { if (std::isfinite(value)) done = std::max(done, std::clamp(value, 0.0, 1.0)); };
+      if (c.axial_strain) towards(stage_axial_strain / *c.axial_strain);
+      if (c.time) towards((sim.time - t0) / *c.time);
+      if (c.max_steps) towards(static_cast<double>(stage_steps) / *c.max_steps);
+      if (c.q_at_least) towards((q - rt.start.q) / (*c.q_at_least - rt.start.q));
+      if (c.mean_stress_below) towards((p0 - p) / (p0 - *c.mean_stress_below));
+      const double elapsed = seconds_since(start);
+      const std::string eta = done > 0.001 ? fmt::format("ETA {:.0f} s", elapsed * (1 - done) / done) : "ETA n/a";
+      const std::string line = fmt::format(
+          "[{} {}] step {} t = {:.4e} s  eps_a = {:.4f} %  p' = {:.1f} kPa  q = {:.1f} kPa  eta = {:.3f}  "
+          "unbalanced {:.1e}  {:.0f} steps/s  {}",
+          stage_type_name(stage.type), stage.name, stage_steps, sim.time - t0, 100 * stage_axial_strain, p / kPa,
+          q / kPa, p > 0 ? q / p : 0.0, measure().unbalanced_force_ratio, steps_this_session / elapsed, eta);
+      // A live line on a terminal, plain periodic lines otherwise (logs, pipes).
+      if (isatty(fileno(stdout))) fmt::print("\r{}\x1b[K", line);
+      else fmt::print("{}\n", line);
       std::fflush(stdout);
     }
 
@@ -576,6 +598,7 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index, c
       break;
     }
   }
+  if (!quiet && isatty(fileno(stdout))) fmt::print("\n");
   result.start = rt.start;
   result.first_negative = rt.first_negative;
   result.sustained = rt.sustained;

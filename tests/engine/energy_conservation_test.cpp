@@ -47,3 +47,26 @@ TEST(EnergyConservation, FrictionlessCloudInClosedBoxOver100kSteps) {
   EXPECT_GT(sim.neighbors.build_count, 5u);
   EXPECT_LT(worst, 1e-3);                        // total (kinetic + elastic) within 0.1 %
 }
+
+TEST(Health, BlowUpIsReportedWithStepParticleCauseAndRemedy) {
+  // Two spheres driven into each other far too fast for the time step (20x the Rayleigh step).
+  Simulation sim;
+  sim.materials = {grain_material(0.3)};
+  const double r = 1e-4;
+  sim.particles.add({-r, 0, 0}, r, {50, 0, 0}, {}, 0, 2650);
+  sim.particles.add({r, 0, 0}, r, {-50, 0, 0}, {}, 0, 2650);
+  sim.settings.time_step = 20 * rayleigh_time_step(r, 2650, 12e9, 0.15);
+  sim.settings.skin = 0.1 * r;
+  sim.initialize();
+  EXPECT_EQ(sim.check_health(), "");
+  std::string problem;
+  for (int s = 0; s < 1000 && problem.empty(); ++s) {
+    sim.advance();
+    problem = sim.check_health();
+  }
+  std::printf("  %s\n", problem.c_str());
+  ASSERT_FALSE(problem.empty());
+  EXPECT_NE(problem.find("step "), std::string::npos);
+  EXPECT_NE(problem.find("particle"), std::string::npos);
+  EXPECT_NE(problem.find("time step"), std::string::npos);
+}
