@@ -149,3 +149,15 @@ TEST(SceneValidation, CommandLineExitsNonZeroAndNamesTheKey) {
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("materials[0].friction"), std::string::npos) << text;
 }
+
+TEST(SceneValidation, UnwritableOutputDirectoryIsReported) {
+  const std::string path = write_scene("unwritable.toml", kValidScene);
+  const std::string log = path + ".log";
+  // A directory cannot be created below a regular file.
+  const int status = std::system((std::string(GRAINLAB_BINARY) + " run " + path + " -o " + path + "/out > " + log +
+                                  " 2>&1").c_str());
+  EXPECT_NE(status, 0);
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("cannot create output directory"), std::string::npos) << text;
+}
