@@ -117,35 +117,43 @@ void SceneOutput::write(const Simulation& sim) {
   }
 }
 
-void SceneOutput::finish(const Simulation& sim, double wall_clock_seconds) {
-  series_->flush();
-  if (particles_) particles_->flush();
-  if (contacts_) contacts_->flush();
-  walls_->flush();
-  std::ifstream in(scene_.file);
+nlohmann::json manifest_base(const std::string& input_file, const Simulation& sim) {
+  std::ifstream in(input_file);
   std::stringstream text;
   text << in.rdbuf();
   nlohmann::json m;
   m["program"] = "grainlab";
   m["version"] = GRAINLAB_VERSION;
   m["command"] = "run";
-  m["input_file"] = scene_.file;
+  m["input_file"] = input_file;
   m["input"] = text.str();
   m["time_step_s"] = sim.settings.time_step;
+  m["threads"] = omp_get_max_threads();
+  m["particles"] = sim.particles.size();
+  m["steps"] = sim.step;
+  return m;
+}
+
+void write_json(const std::string& path, const nlohmann::json& value) {
+  std::ofstream out(path);
+  out << value.dump(2) << "\n";
+  if (!out) throw std::runtime_error(fmt::format("cannot write {}", path));
+}
+
+void SceneOutput::finish(const Simulation& sim, double wall_clock_seconds) {
+  series_->flush();
+  if (particles_) particles_->flush();
+  if (contacts_) contacts_->flush();
+  walls_->flush();
+  nlohmann::json m = manifest_base(scene_.file, sim);
   m["critical_time_step_s"] = {{"rayleigh", scene_.time_step_estimate.rayleigh},
                                {"stiffness", scene_.time_step_estimate.stiffness},
                                {"linear", scene_.time_step_estimate.linear}};
-  m["threads"] = omp_get_max_threads();
-  m["steps"] = sim.step;
   m["simulated_time_s"] = sim.time;
-  m["particles"] = sim.particles.size();
   m["neighbor_builds"] = sim.neighbors.build_count;
   m["skin_m"] = sim.settings.skin;
   m["wall_clock_s"] = wall_clock_seconds;
-  const std::string path = directory_ + "/manifest.json";
-  std::ofstream out(path);
-  out << m.dump(2) << "\n";
-  if (!out) throw std::runtime_error(fmt::format("cannot write {}", path));
+  write_json(directory_ + "/manifest.json", m);
 }
 
 }  // namespace grainlab

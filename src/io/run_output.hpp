@@ -4,6 +4,8 @@
 #include <memory>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "io/scene_loader.hpp"
 
 namespace grainlab {
@@ -26,6 +28,12 @@ class CsvWriter {
   CsvWriter() = default;
   std::FILE* file_ = nullptr;
 };
+
+// The manifest fields every run shares: program, version, command, the input file echoed,
+// time step, threads, particles, steps.
+nlohmann::json manifest_base(const std::string& input_file, const Simulation& sim);
+// Writes pretty JSON; throws std::runtime_error naming the path on failure.
+void write_json(const std::string& path, const nlohmann::json& value);
 
 class SceneOutput {
  public:

@@ -652,28 +652,16 @@ void TriaxialTest::write_summary(double wall_seconds) const {
   s["stages"] = completed_;
   s["warnings"] = warnings_;
   s["wall_seconds"] = wall_seconds;
-  std::ofstream(dir_ + "/summary.json") << s.dump(2) << "\n";
+  write_json(dir_ + "/summary.json", s);
 }
 
 void TriaxialTest::write_manifest(double wall_seconds) const {
-  std::ifstream in(spec_.file);
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json m;
-  m["program"] = "grainlab";
-  m["version"] = GRAINLAB_VERSION;
-  m["command"] = "run";
+  nlohmann::json m = manifest_base(spec_.file, sim);
   m["kind"] = "triaxial protocol";
-  m["input_file"] = spec_.file;
-  m["input"] = text.str();
-  m["time_step_s"] = sim.settings.time_step;
-  m["threads"] = omp_get_max_threads();
   m["density_scaling"] = lab.density_scaling;
   m["seed"] = spec_.specimen ? nlohmann::json(spec_.specimen->seed) : nlohmann::json();
-  m["particles"] = sim.particles.size();
-  m["steps"] = sim.step;
   m["wall_clock_s"] = wall_seconds;
-  std::ofstream(dir_ + "/manifest.json") << m.dump(2) << "\n";
+  write_json(dir_ + "/manifest.json", m);
 }
 
 int TriaxialTest::run() {
@@ -690,6 +678,7 @@ int TriaxialTest::run() {
   } else {
     load_start_state(spec_.start_state);
   }
+  write_manifest(seconds_since(start));  // rewritten with the totals at the end
   series_ = std::make_unique<SeriesWriter>(dir_ + "/series.csv");
   if (spec_.vtk_every > 0) {
     std::vector<Vec3> reference(sim.particles.size());
