@@ -9,6 +9,7 @@
 #include "contact/hertz_mindlin.hpp"
 #include "contact/pair_forces.hpp"
 #include "integrate/leapfrog.hpp"
+#include "util/parallel.hpp"
 #include "walls/wall_forces.hpp"
 
 namespace grainlab {
@@ -104,7 +105,7 @@ void Simulation::compute_wall_forces() {
 void Simulation::compute_forces() {
   compute_pair_forces();
   compute_wall_forces();
-  for (std::size_t i = 0; i < particles.size(); ++i) particles.force[i] += particles.applied_force[i];
+  for_each_index(particles.size(), [&](std::size_t i) { particles.force[i] += particles.applied_force[i]; });
 }
 
 void Simulation::integrate() {

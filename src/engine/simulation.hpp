@@ -88,6 +88,7 @@ class Simulation {
   void compute_wall_forces();
   void integrate();
   bool initialized_ = false;
+
   ContactPropertyTable pair_table_;
   std::vector<ContactProperties> wall_table_;  // [wall][particle material]
   std::vector<Vec3> acceleration_;             // last on-step accelerations, for the energy estimate

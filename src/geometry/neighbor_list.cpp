@@ -1,5 +1,7 @@
 #include "geometry/neighbor_list.hpp"
 
+#include "util/parallel.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -155,14 +157,21 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
 bool NeighborList::needs_rebuild(const std::vector<Vec3>& position) const {
   if (position_at_build.size() != position.size()) return true;
   const double limit2 = 0.25 * skin * skin;  // (skin/2)^2
-  if (periodic_box) {
-    for (std::size_t i = 0; i < position.size(); ++i)
-      if (norm2(periodic_box->minimum_image(position[i] - position_at_build[i])) > limit2) return true;
-    return false;
+  const std::size_t n = position.size();
+  const PeriodicBox* box = periodic_box ? &*periodic_box : nullptr;
+  auto moved = [&](std::size_t i) {
+    const Vec3 d = position[i] - position_at_build[i];
+    return norm2(box ? box->minimum_image(d) : d) > limit2;
+  };
+  bool any = false;
+  if (n >= kParallelThreshold) {
+    // A logical OR over particles: the answer does not depend on the thread count.
+#pragma omp parallel for schedule(static) reduction(|| : any)
+    for (std::size_t i = 0; i < n; ++i) any = any || moved(i);
+    return any;
   }
-  for (std::size_t i = 0; i < position.size(); ++i)
-    if (norm2(position[i] - position_at_build[i]) > limit2) return true;
-  return false;
+  for (std::size_t i = 0; i < n && !any; ++i) any = moved(i);
+  return any;
 }
 
 void WallNeighborList::assign(std::vector<std::uint32_t>&& new_particles) {
