@@ -7,6 +7,7 @@
 #include <string>
 
 #include "io/scene_loader.hpp"
+#include "support/files.hpp"
 
 using namespace grainlab;
 
@@ -43,11 +44,7 @@ material = "sand"
 )";
 
 std::string write_scene(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / "grainlab-scene-tests";
-  std::filesystem::create_directories(dir);
-  const std::string path = (dir / name).string();
-  std::ofstream(path) << text;
-  return path;
+  return grainlab::test::write_file(grainlab::test::temp_folder("grainlab-scene-tests"), name, text);
 }
 
 std::string replace(std::string text, const std::string& from, const std::string& to) {
@@ -145,8 +142,7 @@ TEST(SceneValidation, CommandLineExitsNonZeroAndNamesTheKey) {
   const std::string log = path + ".log";
   const int status = std::system((std::string(GRAINLAB_BINARY) + " check " + path + " > " + log + " 2>&1").c_str());
   EXPECT_NE(status, 0);
-  std::ifstream in(log);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = grainlab::test::read_file(log);
   EXPECT_NE(text.find("materials[0].friction"), std::string::npos) << text;
 }
 
@@ -157,7 +153,6 @@ TEST(SceneValidation, UnwritableOutputDirectoryIsReported) {
   const int status = std::system((std::string(GRAINLAB_BINARY) + " run " + path + " -o " + path + "/out > " + log +
                                   " 2>&1").c_str());
   EXPECT_NE(status, 0);
-  std::ifstream in(log);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = grainlab::test::read_file(log);
   EXPECT_NE(text.find("cannot create output directory"), std::string::npos) << text;
 }

@@ -7,12 +7,9 @@
 #include <fmt/format.h>
 #include <fstream>
 
-namespace {
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-}  // namespace
+#include "support/files.hpp"
+
+using grainlab::test::read_file;
 
 TEST(ThreadOutputs, OneAndTwoThreadsWriteIdenticalFiles) {
   const auto dir = std::filesystem::temp_directory_path() / "grainlab-thread-outputs";
@@ -57,7 +54,7 @@ every = 200
     ASSERT_EQ(std::system(command.c_str()), 0) << command;
   }
   for (const char* file : {"series.csv", "particles.csv", "contacts.csv", "walls.csv"}) {
-    const std::string a = read((dir / "out-1" / file).string()), b = read((dir / "out-2" / file).string());
+    const std::string a = read_file((dir / "out-1" / file).string()), b = read_file((dir / "out-2" / file).string());
     EXPECT_GT(a.size(), 100u) << file;
     EXPECT_TRUE(a == b) << file << " differs between 1 and 2 threads";
   }

@@ -11,18 +11,12 @@
 #include <random>
 #include <string>
 
+#include "support/files.hpp"
+
 namespace {
 
-std::string dir() {
-  const auto d = std::filesystem::temp_directory_path() / "grainlab-resume-tests";
-  std::filesystem::create_directories(d);
-  return d.string();
-}
-
-std::string read(const std::string& path) {
-  std::ifstream in(path);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
+std::string dir() { return grainlab::test::temp_folder("grainlab-resume-tests"); }
+std::string read(const std::string& path) { return grainlab::test::read_file(path); }
 
 int shell(const std::string& command) {
   const int status = std::system(command.c_str());

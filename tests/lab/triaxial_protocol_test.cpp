@@ -12,21 +12,15 @@
 #include "lab/triaxial_test.hpp"
 #include "measure/anisotropy.hpp"
 #include "measure/second_order_work.hpp"
+#include "support/files.hpp"
 
 using namespace grainlab;
 
 namespace {
 
-std::string temp_dir() {
-  const auto dir = std::filesystem::temp_directory_path() / "grainlab-lab-tests";
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
-
+std::string temp_dir() { return grainlab::test::temp_folder("grainlab-lab-tests"); }
 std::string write(const std::string& name, const std::string& text) {
-  const std::string path = temp_dir() + "/" + name;
-  std::ofstream(path) << text;
-  return path;
+  return grainlab::test::write_file(temp_dir(), name, text);
 }
 
 const char* kSpecimen = R"(
@@ -370,10 +364,7 @@ vtk_every = 500
 )");
   t.run();
   const std::string dir = temp_dir() + "/vtk/vtk/";
-  auto read = [](const std::string& path) {
-    std::ifstream in(path);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  };
+  auto read = [](const std::string& path) { return grainlab::test::read_file(path); };
   auto count = [](const std::string& text, const std::string& what) {
     const auto pos = text.find(what + "=\"");
     return pos == std::string::npos ? -1L : std::atol(text.c_str() + pos + what.size() + 2);

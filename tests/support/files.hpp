@@ -1,0 +1,29 @@
+#pragma once
+// Temporary files for the tests that write inputs and read outputs.
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+namespace grainlab::test {
+
+// A folder under the system's temporary directory, created if needed.
+inline std::string temp_folder(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / name;
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// Writes `text` to folder/name and returns the path.
+inline std::string write_file(const std::string& folder, const std::string& name, const std::string& text) {
+  const std::string path = folder + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace grainlab::test
