@@ -376,7 +376,7 @@ void TriaxialTest::prepare() {
                m.walls.mean / kPa, fabric.fabric_deviatoric, trials.size(), seconds_since(start));
 }
 
-double TriaxialTest::run_compaction_trial(const Simulation& grown, double friction, Simulation& out,
+void TriaxialTest::run_compaction_trial(const Simulation& grown, double friction, Simulation& out,
                                           PreparationTrial& trial) {
   const auto start = Clock::now();
   Simulation keep = std::move(sim);
@@ -404,7 +404,6 @@ double TriaxialTest::run_compaction_trial(const Simulation& grown, double fricti
   trial = {friction, m.void_ratio_chamber, m.void_ratio_interior, sim.step - step0, seconds_since(start)};
   out = std::move(sim);
   sim = std::move(keep);
-  return m.void_ratio_chamber;
 }
 
 StatePoint state_point(const Simulation& sim, const TriaxialMeasures& m, const LabState& lab) {
@@ -558,7 +557,7 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index, c
           "[{} {}] step {} t = {:.4e} s  eps_a = {:.4f} %  p' = {:.1f} kPa  q = {:.1f} kPa  eta = {:.3f}  "
           "unbalanced {:.1e}  {:.0f} steps/s  {}",
           stage_type_name(stage.type), stage.name, stage_steps, sim.time - t0, 100 * stage_axial_strain, p / kPa,
-          q / kPa, p > 0 ? q / p : 0.0, measure().unbalanced_force_ratio, steps_this_session / elapsed, eta);
+          q / kPa, p > 0 ? q / p : 0.0, unbalanced_force_ratio(sim), steps_this_session / elapsed, eta);
       // A live line on a terminal, plain periodic lines otherwise (logs, pipes).
       if (isatty(fileno(stdout))) fmt::print("\r{}\x1b[K", line);
       else fmt::print("{}\n", line);
@@ -591,7 +590,7 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index, c
                              std::abs(cell.axial_stress_bottom(sim) / mean_target - 1) < tol &&
                              std::abs(sr / mean_target - 1) < tol;
       calm_checks = on_target ? calm_checks + 1 : 0;
-      if (calm_checks >= 10 && measure().unbalanced_force_ratio < limit) reason = "equilibrium";
+      if (calm_checks >= 10 && unbalanced_force_ratio(sim) < limit) reason = "equilibrium";
     }
     if (!reason.empty()) {
       result.stop_reason = reason;
@@ -771,12 +770,13 @@ std::string TriaxialTest::write_checkpoint(std::size_t next_stage, const StageRu
   return path;
 }
 
-void TriaxialTest::restore_checkpoint(const std::vector<char>& block) {
+std::size_t TriaxialTest::restore_checkpoint(const std::vector<char>& block, std::optional<StageRuntime>& runtime) {
   BinaryReader r(block.data(), block.size());
   lab = LabState::deserialize(r.vec<char>());
   if (r.pod<std::uint32_t>() != kRunBlockVersion) throw std::runtime_error("unsupported checkpoint run block");
-  (void)r.pod<std::uint64_t>();  // read by resume()
-  if (r.pod<std::uint8_t>()) (void)r.pod<StageRuntime>();
+  const auto next_stage = static_cast<std::size_t>(r.pod<std::uint64_t>());
+  runtime.reset();
+  if (r.pod<std::uint8_t>()) runtime = r.pod<StageRuntime>();
   completed_ = nlohmann::json::parse(r.str()).get<std::vector<nlohmann::json>>();
   warnings_ = nlohmann::json::parse(r.str()).get<std::vector<std::string>>();
   preparation_report_ = nlohmann::json::parse(r.str());
@@ -799,6 +799,7 @@ void TriaxialTest::restore_checkpoint(const std::vector<char>& block) {
     vtk_ = std::make_unique<VtkSeries>(dir_, std::move(reference));
     vtk_->set_snapshots(std::move(snapshots));
   }
+  return next_stage;
 }
 
 int TriaxialTest::resume(const std::string& directory, bool quiet) {
@@ -812,24 +813,19 @@ int TriaxialTest::resume(const std::string& directory, bool quiet) {
   if (files.empty()) throw std::runtime_error(fmt::format("{}: no checkpoint to resume from", directory));
   for (const std::string& file : files) {
     std::vector<char> block;
+    std::optional<StageRuntime> runtime;
+    std::size_t next_stage = 0;
     try {
       load_state(file, test.sim, block);
-      test.restore_checkpoint(block);
+      next_stage = test.restore_checkpoint(block, runtime);
     } catch (const std::exception& e) {
       fmt::print(stderr, "warning: {}; trying an older checkpoint\n", e.what());
       continue;
     }
-    BinaryReader r(block.data(), block.size());
-    (void)r.vec<char>();
-    (void)r.pod<std::uint32_t>();
-    const auto next_stage = r.pod<std::uint64_t>();
-    StageRuntime runtime;
-    const bool mid_stage = r.pod<std::uint8_t>();
-    if (mid_stage) runtime = r.pod<StageRuntime>();
     if (test.spec_.threads > 0) omp_set_num_threads(test.spec_.threads);
     test.series_ = std::make_unique<SeriesWriter>(directory + "/series.csv", test.checkpoint_series_bytes_);
     if (!quiet) fmt::print("resuming {} from {} (step {}, stage {})\n", directory, file, test.sim.step, next_stage + 1);
-    return test.run_stages(next_stage, mid_stage ? &runtime : nullptr, start);
+    return test.run_stages(next_stage, runtime ? &*runtime : nullptr, start);
   }
   throw std::runtime_error(fmt::format("{}: no valid checkpoint (all {} unreadable)", directory, files.size()));
 }

@@ -3,6 +3,7 @@
 // order, writing series.csv, summary.json, manifest.json and the saved states of a run directory.
 #include <chrono>
 #include <functional>
+#include <optional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -97,10 +98,12 @@ class TriaxialTest {
 
  private:
   void build_model();
-  double run_compaction_trial(const Simulation& grown, double friction, Simulation& out, PreparationTrial& trial);
+  void run_compaction_trial(const Simulation& grown, double friction, Simulation& out, PreparationTrial& trial);
   void write_summary(double wall_seconds) const;
   int run_stages(std::size_t first_stage, const StageRuntime* runtime, Clock::time_point start);
-  void restore_checkpoint(const std::vector<char>& block);
+  // Restores the run block of a checkpoint; returns the stage to continue with and, when the
+  // checkpoint was taken mid-stage, that stage's runtime.
+  std::size_t restore_checkpoint(const std::vector<char>& block, std::optional<StageRuntime>& runtime);
   nlohmann::json stage_json(const StageResult& r) const;
   std::vector<nlohmann::json> completed_;   // summaries of finished stages
   Clock::time_point last_checkpoint_ = Clock::now();

@@ -34,6 +34,19 @@ inline Eigen::Matrix3d outer(const Vec3& a, const Vec3& b) {
 
 }  // namespace
 
+double unbalanced_force_ratio(const Simulation& sim) {
+  const Particles& p = sim.particles;
+  double normal_force_total = 0.0, force_residual = 0.0;
+  std::size_t contacts = 0;
+  for (std::size_t k = 0; k < sim.pair_results.touching.size(); ++k)
+    if (sim.pair_results.touching[k]) normal_force_total += sim.pair_results.normal_force[k], ++contacts;
+  for (const Wall& w : sim.walls)
+    for (std::size_t c = 0; c < w.candidates.particle.size(); ++c)
+      if (w.contact_overlap[c] > 0) normal_force_total += w.contact_normal_force[c], ++contacts;
+  for (std::size_t i = 0; i < p.size(); ++i) force_residual += norm(p.force[i] - p.applied_force[i]);
+  return contacts > 0 && normal_force_total > 0 ? (force_residual / p.size()) / (normal_force_total / contacts) : 0.0;
+}
+
 TriaxialMeasures measure_triaxial(const Simulation& sim, const TriaxialCell& cell, double band) {
   TriaxialMeasures m;
   const Particles& p = sim.particles;
@@ -43,13 +56,11 @@ TriaxialMeasures measure_triaxial(const Simulation& sim, const TriaxialCell& cel
 
   // Contact stress (paper eq. 1): f = force on j by i, l = x_j - x_i.
   Eigen::Matrix3d pp = Eigen::Matrix3d::Zero();
-  double normal_force_total = 0.0;
   const NeighborList& nl = sim.neighbors;
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
       if (!sim.pair_results.touching[k]) continue;
       pp += outer(sim.pair_results.force_on_j[k], p.position[nl.partner[k]] - p.position[i]);
-      normal_force_total += sim.pair_results.normal_force[k];
       ++m.particle_contacts;
     }
   // Wall contacts: f = force on the wall by the particle, l = contact point - particle centre.
@@ -70,7 +81,6 @@ TriaxialMeasures measure_triaxial(const Simulation& sim, const TriaxialCell& cel
       }
       const Vec3 lever = towards_wall * (p.radius[i] - 0.5 * w.contact_overlap[c]);
       pw += outer(-force_on_particle, lever);
-      normal_force_total += w.contact_normal_force[c];
       ++m.wall_contacts;
     }
   m.stress_contacts = 0.5 * (pp + pp.transpose()) / m.volume;
@@ -87,7 +97,7 @@ TriaxialMeasures measure_triaxial(const Simulation& sim, const TriaxialCell& cel
   // Void ratios.
   const double z_bottom = sim.walls[cell.bottom].point.z, z_top = sim.walls[cell.top].point.z;
   const double inner_radius = m.radius - band, inner_bottom = z_bottom + band, inner_top = z_top - band;
-  double solid = 0.0, solid_interior = 0.0, force_residual = 0.0;
+  double solid = 0.0, solid_interior = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double r = p.radius[i];
     const double v = 4.0 / 3.0 * M_PI * r * r * r;
@@ -97,16 +107,12 @@ TriaxialMeasures measure_triaxial(const Simulation& sim, const TriaxialCell& cel
     double inside = v - cap_beyond(r, inner_radius - rho) - cap_beyond(r, p.position[i].z - inner_bottom) -
                     cap_beyond(r, inner_top - p.position[i].z);
     solid_interior += std::max(inside, 0.0);
-    force_residual += norm(p.force[i] - p.applied_force[i]);
   }
   m.solid_volume = solid;
   m.void_ratio_chamber = m.volume / solid - 1.0;
   const double interior_volume = M_PI * inner_radius * inner_radius * (inner_top - inner_bottom);
   m.void_ratio_interior = interior_volume / solid_interior - 1.0;
-  const std::size_t contacts = m.particle_contacts + m.wall_contacts;
-  m.unbalanced_force_ratio = contacts > 0 && normal_force_total > 0
-                                 ? (force_residual / p.size()) / (normal_force_total / contacts)
-                                 : 0.0;
+  m.unbalanced_force_ratio = unbalanced_force_ratio(sim);
   m.kinetic_energy = sim.kinetic_energy();
   m.coordination = p.size() > 0 ? 2.0 * m.particle_contacts / p.size() : 0.0;
   return m;

@@ -35,6 +35,10 @@ struct TriaxialMeasures {
   double coordination = 0;                             // Z = 2 N_c / N_p (particle–particle)
 };
 
+// Mean |resultant force| (applied loads excluded) over mean contact normal force, particle and
+// wall contacts (PFC's mean unbalanced force ratio). Cheap: no stresses or volumes.
+double unbalanced_force_ratio(const Simulation& sim);
+
 TriaxialMeasures measure_triaxial(const Simulation& sim, const TriaxialCell& cell, double interior_band);
 
 }  // namespace grainlab

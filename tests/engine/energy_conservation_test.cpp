@@ -45,7 +45,7 @@ TEST(EnergyConservation, FrictionlessCloudInClosedBoxOver100kSteps) {
               static_cast<unsigned long long>(sim.neighbors.build_count));
   EXPECT_GT(contacts_seen, 10000u);              // the particles really collided, many times
   EXPECT_GT(sim.neighbors.build_count, 5u);
-  EXPECT_LT(worst, 1e-3);                        // total (kinetic + elastic) within 0.1 %
+  EXPECT_LT(worst, 2e-4);  // total (kinetic + elastic): the issue asks 0.1 %; leapfrog at dt = 0.1 dt_R holds 0.02 %
 }
 
 TEST(Health, BlowUpIsReportedWithStepParticleCauseAndRemedy) {

@@ -35,6 +35,9 @@ growth_steps = 2000
 seed = 3
 )";
 
+// The drained shearing stage most tests start with (the stop conditions follow it).
+const std::string kDrainedShear = "\n[[stages]]\nname = \"shear\"\ntype = \"drained\"\naxial_strain_rate = 5.0";
+
 // Prepared once for the whole suite: the consolidated state every test branches from.
 class TriaxialLab : public ::testing::Test {
  protected:
@@ -129,11 +132,7 @@ TEST_F(TriaxialLab, IsotropicConsolidationHoldsTargetAndContactStressMatchesWall
 }
 
 TEST_F(TriaxialLab, DrainedCompressionHoldsConfiningStressAndReachesQ) {
-  TriaxialTest t = branch("drained", R"(
-[[stages]]
-name = "shear"
-type = "drained"
-axial_strain_rate = 5.0
+  TriaxialTest t = branch("drained", kDrainedShear + R"(
 [stages.stop]
 q_kPa = 80.0
 [output]
@@ -156,11 +155,7 @@ TEST_F(TriaxialLab, CsdHoldsQWhilePDecreasesInBothModes) {
   for (const char* mode : {"radial_strain", "mean_stress_ramp"}) {
     const std::string law = std::string(mode) == "radial_strain" ? "radial_expansion_rate = 1.0"
                                                                   : "mean_stress_rate_kPa_s = 20000.0";
-    TriaxialTest t = branch(std::string("csd-") + mode, R"(
-[[stages]]
-name = "shear"
-type = "drained"
-axial_strain_rate = 5.0
+    TriaxialTest t = branch(std::string("csd-") + mode, kDrainedShear + R"(
 [stages.stop]
 q_kPa = 50.0
 
@@ -193,11 +188,7 @@ every = 200
 }
 
 TEST_F(TriaxialLab, BranchesFromOneSavedStateStartIdenticalAndResumeIsBitIdentical) {
-  const std::string stages = R"(
-[[stages]]
-name = "shear"
-type = "drained"
-axial_strain_rate = 5.0
+  const std::string stages = kDrainedShear + R"(
 save_state = "at-q.state"
 [stages.stop]
 q_kPa = 40.0
@@ -305,11 +296,7 @@ TEST(TriaxialProtocolValidation, DiameterRatioBelowTenAndUnreachableVoidRatioAre
 }
 
 TEST_F(TriaxialLab, SecondOrderWorkIdentityAndStressForceFabricOnShearedSpecimen) {
-  TriaxialTest t = branch("identity", R"(
-[[stages]]
-name = "shear"
-type = "drained"
-axial_strain_rate = 5.0
+  TriaxialTest t = branch("identity", kDrainedShear + R"(
 [stages.stop]
 q_kPa = 120.0
 )");
@@ -332,11 +319,7 @@ q_kPa = 120.0
   EXPECT_GT(w.particle_scale, 0.0);  // stable drained loading
 
   // Stress–force–fabric: q/p ~ (2/5)(a_c + a_n + 3/2 a_t), second-order terms neglected.
-  TriaxialTest u = branch("sff", R"(
-[[stages]]
-name = "shear"
-type = "drained"
-axial_strain_rate = 5.0
+  TriaxialTest u = branch("sff", kDrainedShear + R"(
 [stages.stop]
 q_kPa = 120.0
 )");
@@ -347,16 +330,12 @@ q_kPa = 120.0
   std::printf("  stress-force-fabric: q/p = %.4f, (2/5)(a_c + a_n + 1.5 a_t) = %.4f (a_c %.4f, a_n %.4f, a_t %.4f)\n",
               eta, a.stress_ratio_estimate(), a.a_c, a.a_n, a.a_t);
   // physics.md §7.1: the relation neglects products of anisotropies (2 % at a ~ 0.3-0.5); the
-  // tensors here are not exactly coaxial and the contact sample is small (~1000 contacts): 10 %.
-  EXPECT_NEAR(a.stress_ratio_estimate() / eta, 1.0, 0.10);
+  // tensors here are not exactly coaxial and the contact sample is small (~1000 contacts): 5 %.
+  EXPECT_NEAR(a.stress_ratio_estimate() / eta, 1.0, 0.05);
 }
 
 TEST_F(TriaxialLab, ParaViewOutputHoldsParticlesForceChainsAndWalls) {
-  TriaxialTest t = branch("vtk", R"(
-[[stages]]
-name = "shear"
-type = "drained"
-axial_strain_rate = 5.0
+  TriaxialTest t = branch("vtk", kDrainedShear + R"(
 [stages.stop]
 max_steps = 1000
 [output]
