@@ -32,16 +32,19 @@ void set_counters(benchmark::State& state, const Simulation& sim) {
   state.counters["pairs_per_particle"] = static_cast<double>(sim.neighbors.pair_count()) / particles;
 }
 
-// Contact kernel: every listed pair (Hertz–Mindlin, tangential history) and the force gather.
+// Contact kernel: every listed pair (Hertz–Mindlin, tangential history), accumulated into the
+// particle forces in fixed blocks, cross pairs included.
 void BM_PairForces(benchmark::State& state) {
   Simulation& sim = workload();
+  CrossPairForces cross;
   for (auto _ : state) {
-    compute_pair_forces(sim.particles, sim.pair_properties(), sim.settings.contact_law, sim.settings.time_step,
-                        sim.neighbors, sim.pair_results);
-    gather_pair_forces(sim.neighbors, sim.pair_results, sim.particles);
+    accumulate_pair_forces(sim.particles, sim.pair_properties(), sim.settings.contact_law, sim.settings.time_step,
+                           sim.neighbors, cross);
     benchmark::ClobberMemory();
   }
   set_counters(state, sim);
+  state.counters["cross_pair_fraction"] =
+      static_cast<double>(sim.neighbors.cross_pair_count()) / static_cast<double>(sim.neighbors.pair_count());
 }
 BENCHMARK(BM_PairForces)->Unit(benchmark::kMillisecond);
 

@@ -43,6 +43,20 @@ inline void rotate_into_tangent_plane(Vec3& shear_force, const Vec3& normal, dou
   shear_force = projected2 > 0.0 ? f * std::sqrt(magnitude2 / projected2) : Vec3{};
 }
 
+// Normal force: the elastic part plus, optionally, the dashpot.
+template <bool Dashpot>
+inline double contact_normal_force(const ContactProperties& props, const ElasticResponse& el, const ContactGeometry& g) {
+  if constexpr (Dashpot) {
+    const double normal_speed = dot(g.relative_velocity, g.normal);  // < 0 while approaching
+    // F_d = -eta v_n with eta = -factor * beta * sqrt(k m*) (beta < 0): repulsive while approaching.
+    const double eta = -el.dashpot_factor * props.damping_beta * std::sqrt(el.dashpot_stiffness * g.effective_mass);
+    // No tension: the total normal force is clipped at zero (PFC dashpot "no-tension" mode,
+    // dp_mode 1), so a separating pair is never pulled together by the dashpot.
+    return std::max(el.normal_force - eta * normal_speed, 0.0);
+  }
+  return el.normal_force;
+}
+
 // Incremental tangential force with Coulomb cap, PFC/YADE form (physics.md §1.4 (A)):
 //   F_s <- rotate(F_s) - k_t v_t dt ;  if |F_s| > mu F_n : F_s <- mu F_n F_s/|F_s|.
 template <class Law, bool Dashpot>
@@ -50,14 +64,7 @@ inline ContactResult resolve_contact(const ContactProperties& props, const Conta
                                      double dt) {
   const ElasticResponse el = Law::elastic(props, g.effective_radius, g.overlap);
   const double normal_speed = dot(g.relative_velocity, g.normal);  // < 0 while approaching
-  double normal_force = el.normal_force;
-  if constexpr (Dashpot) {
-    // F_d = -eta v_n with eta = -factor * beta * sqrt(k m*) (beta < 0): repulsive while approaching.
-    const double eta = -el.dashpot_factor * props.damping_beta * std::sqrt(el.dashpot_stiffness * g.effective_mass);
-    // No tension: the total normal force is clipped at zero (PFC dashpot "no-tension" mode,
-    // dp_mode 1), so a separating pair is never pulled together by the dashpot.
-    normal_force = std::max(normal_force - eta * normal_speed, 0.0);
-  }
+  const double normal_force = contact_normal_force<Dashpot>(props, el, g);
   const Vec3 tangential_velocity = g.relative_velocity - normal_speed * g.normal;
 
   rotate_into_tangent_plane(shear_force, g.normal, g.twist_angle);

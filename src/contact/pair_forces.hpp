@@ -1,21 +1,55 @@
 #pragma once
 // Contact forces between particles over the Verlet list (physics.md §1, §10 step 2).
+#include <cstdint>
+#include <vector>
+
 #include "contact/contact_properties.hpp"
 #include "engine/state.hpp"
 #include "geometry/neighbor_list.hpp"
 
 namespace grainlab {
 
-struct PairContactResults;
+// Per-pair results of the current configuration, aligned with NeighborList::partner. Only the
+// measurements, outputs and checks read them, so the step does not store them: they are
+// evaluated on demand (evaluate_pair_contacts) from the positions, velocities and the stored
+// tangential history, with the same arithmetic as the step, and so with the same values.
+struct PairContactResults {
+  std::vector<Vec3> force_on_j;  // N (force on i is the negative)
+  std::vector<Vec3> torque_i;    // N m
+  std::vector<Vec3> torque_j;    // N m
+  std::vector<double> overlap;   // m, > 0 only for touching pairs
+  std::vector<double> normal_force;       // N
+  std::vector<double> normal_stiffness;   // N/m
+  std::vector<std::uint8_t> touching;
+  void resize(std::size_t n);
+};
 
-// Evaluates every listed pair: overlap, Hertz–Mindlin (or linear) force, tangential history
-// update; writes per-pair results. `shear_dt` is the time over which the current velocities
-// acted (the step size; 0 at initialisation, when nothing has moved yet).
-void compute_pair_forces(const Particles& particles, const ContactPropertyTable& table, ContactLaw law,
-                         double shear_dt, NeighborList& list, PairContactResults& out);
+// Contributions of the cross pairs (NeighborList::cross_slot) of the last evaluation, one per slot.
+struct CrossPairForces {
+  std::vector<Vec3> force_on_j;  // N
+  std::vector<Vec3> torque_j;    // N m
+  std::vector<std::uint8_t> touching;
+  void resize(std::size_t n);
+};
 
-// Sets particles.force / torque to the sum of pair contributions in canonical order
-// (ascending partner index), independent of the thread count.
-void gather_pair_forces(const NeighborList& list, const PairContactResults& results, Particles& particles);
+// Evaluates every listed pair (overlap, Hertz–Mindlin or linear force, tangential history
+// update) and sets particles.force / torque to the sums of the contact forces and torques.
+// `shear_dt` is the time over which the current velocities acted (the step size; 0 at
+// initialisation, when nothing has moved yet).
+//
+// Summation order (fixed, so results never depend on the thread count, the skin or when the
+// list was rebuilt): the particles are cut into the list's fixed blocks. Within a block, a
+// particle p first receives the forces of its pairs (i, p) with i in the same block, in
+// ascending i, then the sum of its own row (p, j) in ascending j; pairs whose second member lies
+// in a later block ("cross pairs") are stored per slot and added last, in ascending i. Blocks
+// are independent and run in parallel; LAMMPS' and YADE's per-thread force arrays reduce in
+// thread order instead, which is why their results change with the thread count.
+void accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,
+                            NeighborList& list, CrossPairForces& cross);
+
+// Per-pair results for the configuration and the tangential history as they are now, without
+// changing the history.
+void evaluate_pair_contacts(const Particles& particles, const ContactPropertyTable& table, ContactLaw law,
+                            const NeighborList& list, PairContactResults& out);
 
 }  // namespace grainlab

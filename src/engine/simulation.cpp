@@ -36,9 +36,12 @@ void Particles::resize(std::size_t n) {
   applied_force.resize(n); radius.resize(n); mass.resize(n); inertia.resize(n); material.resize(n); blocked.resize(n); id.resize(n);
 }
 
-void PairContactResults::resize(std::size_t n) {
-  force_on_j.resize(n); torque_i.resize(n); torque_j.resize(n); overlap.resize(n);
-  normal_force.resize(n); normal_stiffness.resize(n); touching.resize(n);
+const PairContactResults& Simulation::pair_results() const {
+  if (!pair_results_valid_) {
+    evaluate_pair_contacts(particles, pair_table_, settings.contact_law, neighbors, pair_results_);
+    pair_results_valid_ = true;
+  }
+  return pair_results_;
 }
 
 void Simulation::refresh_contact_properties() {
@@ -56,7 +59,7 @@ void Simulation::initialize_without_forces() {
   neighbors = NeighborList{};
   for (Wall& w : walls) w.candidates = WallNeighborList{};
   rebuild_neighbors();
-  pair_results.resize(neighbors.pair_count());
+  pair_results_valid_ = false;
   for (Wall& w : walls) {
     const std::size_t m = w.candidates.particle.size();
     w.contact_force.assign(m, Vec3{});
@@ -89,11 +92,14 @@ void Simulation::rebuild_neighbors() {
   }
 }
 
-void Simulation::invalidate_neighbors() { neighbors.position_at_build.clear(); }
+void Simulation::invalidate_neighbors() {
+  neighbors.position_at_build.clear();
+  pair_results_valid_ = false;
+}
 
 void Simulation::compute_pair_forces() {
-  grainlab::compute_pair_forces(particles, pair_table_, settings.contact_law, settings.time_step, neighbors, pair_results);
-  gather_pair_forces(neighbors, pair_results, particles);
+  accumulate_pair_forces(particles, pair_table_, settings.contact_law, settings.time_step, neighbors, cross_pair_forces_);
+  pair_results_valid_ = false;
 }
 
 void Simulation::compute_wall_forces() {
@@ -148,12 +154,13 @@ double Simulation::elastic_energy() const {
   auto energy = [&](const ContactProperties& c, double r, double overlap) {
     return hertz ? HertzMindlin::normal_energy(c, r, overlap) : LinearSpring::normal_energy(c, r, overlap);
   };
+  const PairContactResults& contacts = pair_results();
   for (std::size_t i = 0; i < particles.size(); ++i)
     for (std::uint32_t k = neighbors.row_start[i]; k < neighbors.row_start[i + 1]; ++k) {
-      if (!pair_results.touching[k]) continue;
+      if (!contacts.touching[k]) continue;
       const std::uint32_t j = neighbors.partner[k];
       const double r = particles.radius[i] * particles.radius[j] / (particles.radius[i] + particles.radius[j]);
-      e += energy(pair_table_(particles.material[i], particles.material[j]), r, pair_results.overlap[k]);
+      e += energy(pair_table_(particles.material[i], particles.material[j]), r, contacts.overlap[k]);
     }
   for (std::size_t w = 0; w < walls.size(); ++w)
     for (std::size_t c = 0; c < walls[w].candidates.particle.size(); ++c) {
@@ -172,15 +179,16 @@ std::string Simulation::check_health(double max_overlap_ratio) const {
     if (!finite(p.position[i]) || !finite(p.velocity[i]) || !finite(p.angular_velocity[i]) || !finite(p.force[i]))
       return fmt::format("step {}: particle {} has a non-finite position, velocity or force; the time step ({:.3g} s) "
                          "is probably too large or a servo gain too high", step, p.id[i], settings.time_step);
+  const PairContactResults& contacts = pair_results();
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::uint32_t k = neighbors.row_start[i]; k < neighbors.row_start[i + 1]; ++k) {
-      if (!pair_results.touching[k]) continue;
+      if (!contacts.touching[k]) continue;
       const std::uint32_t j = neighbors.partner[k];
       const double limit = max_overlap_ratio * std::min(p.radius[i], p.radius[j]);
-      if (pair_results.overlap[k] > limit)
+      if (contacts.overlap[k] > limit)
         return fmt::format("step {}: particles {} and {} overlap by {:.3g} m, over {} of the smaller radius: the "
                            "specimen is being loaded too fast or the time step ({:.3g} s) is too large",
-                           step, p.id[i], p.id[j], pair_results.overlap[k], max_overlap_ratio, settings.time_step);
+                           step, p.id[i], p.id[j], contacts.overlap[k], max_overlap_ratio, settings.time_step);
     }
   for (const Wall& w : walls)
     for (std::size_t c = 0; c < w.candidates.particle.size(); ++c)
@@ -193,7 +201,7 @@ std::string Simulation::check_health(double max_overlap_ratio) const {
 
 std::size_t Simulation::contact_count() const {
   std::size_t n = 0;
-  for (auto t : pair_results.touching) n += t;
+  for (auto t : pair_results().touching) n += t;
   return n;
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "contact/contact_properties.hpp"
+#include "contact/pair_forces.hpp"
 #include "engine/state.hpp"
 #include "geometry/neighbor_list.hpp"
 #include "walls/walls.hpp"
@@ -28,18 +29,6 @@ struct Settings {
   std::optional<PeriodicBox> periodic;
 };
 
-// Per-pair results of the last force evaluation, aligned with NeighborList::partner.
-struct PairContactResults {
-  std::vector<Vec3> force_on_j;  // N (force on i is the negative)
-  std::vector<Vec3> torque_i;    // N m
-  std::vector<Vec3> torque_j;    // N m
-  std::vector<double> overlap;   // m, > 0 only for touching pairs
-  std::vector<double> normal_force;       // N
-  std::vector<double> normal_stiffness;   // N/m
-  std::vector<std::uint8_t> touching;
-  void resize(std::size_t n);
-};
-
 class Simulation {
  public:
   std::vector<Material> materials;
@@ -50,7 +39,12 @@ class Simulation {
   std::uint64_t step = 0;
 
   NeighborList neighbors;
-  PairContactResults pair_results;
+  // Per-pair results (forces, overlaps, stiffnesses) of the current configuration, evaluated on
+  // first use after each force computation (see contact/pair_forces.hpp).
+  const PairContactResults& pair_results() const;
+  // Call after changing the tangential history or the particles from outside the step loop, so
+  // that pair_results() is evaluated afresh.
+  void invalidate_pair_results() { pair_results_valid_ = false; }
 
   // Call after the model is set up or its materials/settings change.
   void initialize();
@@ -88,6 +82,10 @@ class Simulation {
   void compute_wall_forces();
   void integrate();
   bool initialized_ = false;
+
+  CrossPairForces cross_pair_forces_;
+  mutable PairContactResults pair_results_;
+  mutable bool pair_results_valid_ = false;
 
   ContactPropertyTable pair_table_;
   std::vector<ContactProperties> wall_table_;  // [wall][particle material]

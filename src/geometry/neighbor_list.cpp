@@ -136,22 +136,42 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
     }
   }
 
-  // Reverse index (counting sort by the second member; ascending first member within a column).
-  std::vector<std::uint32_t> new_column_start(n + 1, 0), new_column_pair(new_partner.size());
-  for (std::uint32_t j : new_partner) ++new_column_start[j + 1];
-  for (std::size_t j = 0; j < n; ++j) new_column_start[j + 1] += new_column_start[j];
+  // Cross pairs of the fixed accumulation blocks and their reverse index (counting sort by the
+  // second member; ascending first member within a column).
+  const std::uint32_t block = force_block_size(n);
+  const std::size_t blocks = n == 0 ? 0 : (n + block - 1) / block;
+  std::vector<std::uint32_t> new_block_first_cross(blocks + 1, 0), new_cross_start(n + 1, 0);
+  std::vector<std::uint32_t> cross_second;  // second member of each slot
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t block_end = (i / block + 1) * block;
+    for (std::uint32_t k = new_row_start[i]; k < new_row_start[i + 1]; ++k)
+      if (new_partner[k] >= block_end) {
+        cross_second.push_back(new_partner[k]);
+        ++new_cross_start[new_partner[k] + 1];
+      }
+    if ((i + 1) % block == 0 || i + 1 == n) new_block_first_cross[i / block + 1] = static_cast<std::uint32_t>(cross_second.size());
+  }
+  for (std::size_t j = 0; j < n; ++j) new_cross_start[j + 1] += new_cross_start[j];
+  std::vector<std::uint32_t> new_cross_slot(cross_second.size());
   {
-    std::vector<std::uint32_t> fill(new_column_start.begin(), new_column_start.end() - 1);
-    for (std::size_t k = 0; k < new_partner.size(); ++k) new_column_pair[fill[new_partner[k]]++] = static_cast<std::uint32_t>(k);
+    std::vector<std::uint32_t> fill(new_cross_start.begin(), new_cross_start.end() - 1);
+    for (std::size_t s = 0; s < cross_second.size(); ++s) new_cross_slot[fill[cross_second[s]]++] = static_cast<std::uint32_t>(s);
   }
 
   row_start = std::move(new_row_start);
   partner = std::move(new_partner);
   shear_force = std::move(new_shear);
-  column_start = std::move(new_column_start);
-  column_pair = std::move(new_column_pair);
+  block_size = block;
+  block_first_cross = std::move(new_block_first_cross);
+  cross_start = std::move(new_cross_start);
+  cross_slot = std::move(new_cross_slot);
   position_at_build = position;
   ++build_count;
+}
+
+std::uint32_t force_block_size(std::size_t particle_count) {
+  const std::size_t sixteenth = (particle_count + 15) / 16;
+  return static_cast<std::uint32_t>(std::clamp<std::size_t>((sixteenth + 63) / 64 * 64, 512, 4096));
 }
 
 bool NeighborList::needs_rebuild(const std::vector<Vec3>& position) const {

@@ -20,10 +20,17 @@ struct NeighborList {
   // Compressed rows: partners of i are partner[row_start[i] .. row_start[i+1]).
   std::vector<std::uint32_t> row_start;
   std::vector<std::uint32_t> partner;
-  // Reverse index for the force gather: pairs in which particle j is the second member,
-  // in ascending order of the first member. column_pair[column_start[j] ..).
-  std::vector<std::uint32_t> column_start;
-  std::vector<std::uint32_t> column_pair;
+  // Force accumulation in fixed blocks of consecutive particles (contact/pair_forces.cpp):
+  // block b holds particles [b * block_size, (b + 1) * block_size). The block size depends on
+  // the particle count only, never on the thread count.
+  std::uint32_t block_size = 1;
+  // Cross pairs: (i, j) with j in a later block than i. They are numbered ("slots") in list
+  // order; the rows of block b own slots [block_first_cross[b], block_first_cross[b + 1]).
+  std::vector<std::uint32_t> block_first_cross;
+  // Reverse index of the cross pairs: the slots whose second member is j, in ascending order of
+  // the first member, are cross_slot[cross_start[j] .. cross_start[j + 1]).
+  std::vector<std::uint32_t> cross_start;
+  std::vector<std::uint32_t> cross_slot;
 
   // Contact history aligned with `partner`: the stored (capped) tangential force on j, N.
   std::vector<Vec3> shear_force;
@@ -37,6 +44,8 @@ struct NeighborList {
   std::optional<PeriodicBox> periodic_box;
 
   std::size_t pair_count() const { return partner.size(); }
+  std::size_t block_count() const { return block_first_cross.empty() ? 0 : block_first_cross.size() - 1; }
+  std::size_t cross_pair_count() const { return cross_slot.size(); }
 
   // Build from scratch, carrying the tangential history of pairs present in the old list.
   void build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance);
@@ -47,6 +56,10 @@ struct NeighborList {
   // True when some particle has moved more than skin/2 since the last build.
   bool needs_rebuild(const std::vector<Vec3>& position) const;
 };
+
+// Particles per accumulation block: about a sixteenth of the assembly (enough blocks to share
+// among threads), at least 512 and at most 4096 (a block's particle data stays in L2 cache).
+std::uint32_t force_block_size(std::size_t particle_count);
 
 // Candidate particles of one wall: those within the skin of its surface at the last build,
 // in ascending particle order, with their tangential history.

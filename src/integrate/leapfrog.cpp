@@ -5,7 +5,9 @@
 namespace grainlab {
 
 namespace {
-inline double sign(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
+// Branch-free sign (sign(0) = 0): in a jammed packing the velocities oscillate about zero, so
+// the sign is random and a branch on it mispredicts about half the time.
+inline double sign(double x) { return static_cast<double>(x > 0.0) - static_cast<double>(x < 0.0); }
 
 // Cundall's local damping on one component: -alpha |F| sign(v), with v the on-step velocity
 // predicted from the half-step one.
@@ -20,24 +22,43 @@ void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravi
 
 void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const PeriodicBox* box) {
   const std::size_t n = p.size();
-  for_each_index(n, [&](std::size_t i) {
-    const double inv_mass = 1.0 / p.mass[i];
-    const double inv_inertia = 1.0 / p.inertia[i];
-    const std::uint8_t blocked = p.blocked[i];
-    Vec3& v = p.velocity[i];
-    Vec3& w = p.angular_velocity[i];
-    for (int k = 0; k < 3; ++k) {
-      if (!(blocked & (kBlockX << k))) {
-        const double a = damp(p.force[i][k] * inv_mass, v[k], dt, alpha) + gravity[k];
-        v[k] += dt * a;
-      }
-      if (!(blocked & (kBlockSpinX << k))) {
-        const double alpha_k = damp(p.torque[i][k] * inv_inertia, w[k], dt, alpha);
-        w[k] += dt * alpha_k;
+  // Raw pointers captured by value: the loop body then keeps them in registers instead of
+  // reloading every std::vector's data pointer after each store.
+  Vec3* __restrict position = p.position.data();
+  Vec3* __restrict velocity = p.velocity.data();
+  Vec3* __restrict spin = p.angular_velocity.data();
+  const Vec3* __restrict force = p.force.data();
+  const Vec3* __restrict torque = p.torque.data();
+  const double* __restrict mass = p.mass.data();
+  const double* __restrict inertia = p.inertia.data();
+  const std::uint8_t* __restrict blocked_dofs = p.blocked.data();
+  const Vec3 g = gravity;
+  const bool wrap = box != nullptr;
+  const PeriodicBox cell = box ? *box : PeriodicBox{};
+  for_each_index(n, [=](std::size_t i) {
+    const double inv_mass = 1.0 / mass[i];
+    const double inv_inertia = 1.0 / inertia[i];
+    const std::uint8_t blocked = blocked_dofs[i];
+    Vec3 v = velocity[i];
+    Vec3 w = spin[i];
+    const Vec3 f = force[i], t = torque[i];
+    if (blocked == 0) {  // the common case, without a test per component
+      v.x += dt * (damp(f.x * inv_mass, v.x, dt, alpha) + g.x);
+      v.y += dt * (damp(f.y * inv_mass, v.y, dt, alpha) + g.y);
+      v.z += dt * (damp(f.z * inv_mass, v.z, dt, alpha) + g.z);
+      w.x += dt * damp(t.x * inv_inertia, w.x, dt, alpha);
+      w.y += dt * damp(t.y * inv_inertia, w.y, dt, alpha);
+      w.z += dt * damp(t.z * inv_inertia, w.z, dt, alpha);
+    } else {
+      for (int k = 0; k < 3; ++k) {
+        if (!(blocked & (kBlockX << k))) v[k] += dt * (damp(f[k] * inv_mass, v[k], dt, alpha) + g[k]);
+        if (!(blocked & (kBlockSpinX << k))) w[k] += dt * damp(t[k] * inv_inertia, w[k], dt, alpha);
       }
     }
-    p.position[i] += dt * v;
-    if (box) p.position[i] = box->wrap(p.position[i]);
+    velocity[i] = v;
+    spin[i] = w;
+    const Vec3 x = position[i] + dt * v;
+    position[i] = wrap ? cell.wrap(x) : x;
   });
 }
 

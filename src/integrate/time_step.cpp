@@ -37,9 +37,9 @@ TimeStepEstimate estimate_time_step(const Simulation& sim) {
   const NeighborList& nl = sim.neighbors;
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k)
-      if (sim.pair_results.touching[k]) {
-        k_sum[i] += sim.pair_results.normal_stiffness[k];
-        k_sum[nl.partner[k]] += sim.pair_results.normal_stiffness[k];
+      if (sim.pair_results().touching[k]) {
+        k_sum[i] += sim.pair_results().normal_stiffness[k];
+        k_sum[nl.partner[k]] += sim.pair_results().normal_stiffness[k];
       }
   double stiffness = inf;
   for (std::size_t i = 0; i < p.size(); ++i)

@@ -94,10 +94,10 @@ void SceneOutput::write(const Simulation& sim) {
     const NeighborList& nl = sim.neighbors;
     for (std::size_t i = 0; i < p.size(); ++i)
       for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
-        if (!sim.pair_results.touching[k]) continue;
+        if (!sim.pair_results().touching[k]) continue;
         const Vec3& ft = nl.shear_force[k];
         contacts_->row(fmt::format("{},{:.10e},particle,{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}", sim.step, sim.time,
-                                   p.id[i], p.id[nl.partner[k]], sim.pair_results.overlap[k], sim.pair_results.normal_force[k], ft.x,
+                                   p.id[i], p.id[nl.partner[k]], sim.pair_results().overlap[k], sim.pair_results().normal_force[k], ft.x,
                                    ft.y, ft.z));
       }
     for (const Wall& w : sim.walls)

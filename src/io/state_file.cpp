@@ -85,18 +85,19 @@ void save_state(const std::string& path, const Simulation& sim, const std::vecto
   // Touching pairs with their history and last forces.
   std::vector<SavedPair> pairs;
   const NeighborList& nl = sim.neighbors;
+  const PairContactResults& pair_contacts = sim.pair_results();
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
-      const bool touching = k < sim.pair_results.touching.size() && sim.pair_results.touching[k];
+      const bool touching = k < pair_contacts.touching.size() && pair_contacts.touching[k];
       if (!touching && norm2(nl.shear_force[k]) == 0.0) continue;
       SavedPair s{static_cast<std::uint32_t>(i), nl.partner[k], nl.shear_force[k], {}, {}, {}, 0, 0, 0};
       if (touching) {
-        s.force_on_j = sim.pair_results.force_on_j[k];
-        s.torque_i = sim.pair_results.torque_i[k];
-        s.torque_j = sim.pair_results.torque_j[k];
-        s.overlap = sim.pair_results.overlap[k];
-        s.normal_force = sim.pair_results.normal_force[k];
-        s.normal_stiffness = sim.pair_results.normal_stiffness[k];
+        s.force_on_j = pair_contacts.force_on_j[k];
+        s.torque_i = pair_contacts.torque_i[k];
+        s.torque_j = pair_contacts.torque_j[k];
+        s.overlap = pair_contacts.overlap[k];
+        s.normal_force = pair_contacts.normal_force[k];
+        s.normal_stiffness = pair_contacts.normal_stiffness[k];
       }
       pairs.push_back(s);
     }
@@ -209,16 +210,10 @@ void load_state(const std::string& path, Simulation& sim, std::vector<char>& ext
       while (k < nl.row_start[s.i + 1] && nl.partner[k] != s.j) ++k;
       if (k == nl.row_start[s.i + 1]) fail("saved contact not found among neighbours");
       nl.shear_force[k] = s.shear_force;
-      if (s.overlap > 0) {
-        sim.pair_results.force_on_j[k] = s.force_on_j;
-        sim.pair_results.torque_i[k] = s.torque_i;
-        sim.pair_results.torque_j[k] = s.torque_j;
-        sim.pair_results.overlap[k] = s.overlap;
-        sim.pair_results.normal_force[k] = s.normal_force;
-        sim.pair_results.normal_stiffness[k] = s.normal_stiffness;
-        sim.pair_results.touching[k] = 1;
-      }
     }
+    // The per-pair results are evaluated afresh from the restored state and history (the same
+    // values as saved); the saved ones stay in the file for readers of the format.
+    sim.invalidate_pair_results();
     for (std::size_t k = 0; k < sim.walls.size(); ++k) {
       Wall& w = sim.walls[k];
       std::size_t c = 0;

@@ -74,11 +74,11 @@ void VtkSeries::write(const Simulation& sim) {
   std::vector<double> normal_force, tangential_force;
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
-      if (!sim.pair_results.touching[k]) continue;
+      if (!sim.pair_results().touching[k]) continue;
       ++contacts[i];
       ++contacts[nl.partner[k]];
       lines.push_back({i, nl.partner[k]});
-      normal_force.push_back(sim.pair_results.normal_force[k]);
+      normal_force.push_back(sim.pair_results().normal_force[k]);
       tangential_force.push_back(norm(nl.shear_force[k]));
     }
   for (const Wall& w : sim.walls)

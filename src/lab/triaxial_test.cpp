@@ -598,6 +598,8 @@ StageResult TriaxialTest::run_stage(const StageSpec& stage, std::size_t index, c
     }
   }
   if (!quiet && isatty(fileno(stdout))) fmt::print("\n");
+  // The state each stage ends in is always in the ParaView series.
+  if (vtk_ && sim.step % spec_.vtk_every != 0) vtk_->write(sim);
   result.start = rt.start;
   result.first_negative = rt.first_negative;
   result.sustained = rt.sustained;

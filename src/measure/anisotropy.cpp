@@ -62,11 +62,11 @@ Anisotropy measure_anisotropy(const Simulation& sim, const Eigen::Matrix3d& stre
   const NeighborList& nl = sim.neighbors;
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
-      if (!sim.pair_results.touching[k]) continue;
+      if (!sim.pair_results().touching[k]) continue;
       Vec3 l = p.position[nl.partner[k]] - p.position[i];
       if (nl.periodic_box) l = nl.periodic_box->minimum_image(l);
       normals.push_back(l * (1.0 / norm(l)));
-      forces.push_back(sim.pair_results.force_on_j[k]);
+      forces.push_back(sim.pair_results().force_on_j[k]);
     }
   return compute_anisotropy(normals, forces, stress);
 }
@@ -78,7 +78,7 @@ Coordination measure_coordination(const Simulation& sim) {
   const NeighborList& nl = sim.neighbors;
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k)
-      if (sim.pair_results.touching[k]) {
+      if (sim.pair_results().touching[k]) {
         ++count[i];
         ++count[nl.partner[k]];
         ++c.contacts;

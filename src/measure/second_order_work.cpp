@@ -21,11 +21,11 @@ WorkSnapshot take_work_snapshot(const Simulation& sim) {
   std::vector<Entry> entries;
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
-      if (!sim.pair_results.touching[k]) continue;
+      if (!sim.pair_results().touching[k]) continue;
       const std::uint32_t j = nl.partner[k];
       Vec3 l = p.position[j] - p.position[i];  // x_j - x_i
       if (nl.periodic_box) l = nl.periodic_box->minimum_image(l);
-      const Vec3& on_j = sim.pair_results.force_on_j[k];
+      const Vec3& on_j = sim.pair_results().force_on_j[k];
       if (p.id[i] < p.id[j])  // tail i: force on i = -F_j, l = x_j - x_i
         entries.push_back({(std::uint64_t(p.id[i]) << 32) | p.id[j], -on_j, l});
       else                    // tail j: force on j = F_j, l = x_i - x_j

@@ -38,8 +38,8 @@ double unbalanced_force_ratio(const Simulation& sim) {
   const Particles& p = sim.particles;
   double normal_force_total = 0.0, force_residual = 0.0;
   std::size_t contacts = 0;
-  for (std::size_t k = 0; k < sim.pair_results.touching.size(); ++k)
-    if (sim.pair_results.touching[k]) normal_force_total += sim.pair_results.normal_force[k], ++contacts;
+  for (std::size_t k = 0; k < sim.pair_results().touching.size(); ++k)
+    if (sim.pair_results().touching[k]) normal_force_total += sim.pair_results().normal_force[k], ++contacts;
   for (const Wall& w : sim.walls)
     for (std::size_t c = 0; c < w.candidates.particle.size(); ++c)
       if (w.contact_overlap[c] > 0) normal_force_total += w.contact_normal_force[c], ++contacts;
@@ -59,8 +59,8 @@ TriaxialMeasures measure_triaxial(const Simulation& sim, const TriaxialCell& cel
   const NeighborList& nl = sim.neighbors;
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
-      if (!sim.pair_results.touching[k]) continue;
-      pp += outer(sim.pair_results.force_on_j[k], p.position[nl.partner[k]] - p.position[i]);
+      if (!sim.pair_results().touching[k]) continue;
+      pp += outer(sim.pair_results().force_on_j[k], p.position[nl.partner[k]] - p.position[i]);
       ++m.particle_contacts;
     }
   // Wall contacts: f = force on the wall by the particle, l = contact point - particle centre.

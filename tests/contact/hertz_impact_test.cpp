@@ -64,8 +64,8 @@ TEST(HertzImpact, TwoIdenticalSpheresHeadOn) {
   ASSERT_LT(sim.settings.time_step, rayleigh_time_step(radius, density, 12e9, 0.15));
 
   const ImpactRecord r = record_impact(
-      sim, [&] { return sim.pair_results.touching.empty() || !sim.pair_results.touching[0] ? 0.0 : sim.pair_results.overlap[0]; },
-      [&] { return sim.pair_results.normal_force[0]; },
+      sim, [&] { return sim.pair_results().touching.empty() || !sim.pair_results().touching[0] ? 0.0 : sim.pair_results().overlap[0]; },
+      [&] { return sim.pair_results().normal_force[0]; },
       [&] { return sim.particles.velocity[1].x - sim.particles.velocity[0].x; });
   report("sphere-sphere", r, theory, speed);
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <fmt/format.h>
 
 #include "io/state_file.hpp"
 #include "io/toml_reader.hpp"
@@ -348,16 +349,21 @@ vtk_every = 500
     const auto pos = text.find(what + "=\"");
     return pos == std::string::npos ? -1L : std::atol(text.c_str() + pos + what.size() + 2);
   };
-  const std::string particles = read(dir + "particles_000002.vtu");
-  const std::string contacts = read(dir + "contacts_000002.vtu");
-  const std::string walls = read(dir + "walls_000002.vtu");
+  // Snapshots at the start, every 500 steps and at the end of the stage: the last one is the
+  // final state.
+  const std::string pvd = read(dir + "particles.pvd");
+  int last = 0;
+  while (pvd.find(fmt::format("particles_{:06d}.vtu", last + 1)) != std::string::npos) ++last;
+  EXPECT_GE(last, 2);
+  const std::string particles = read(dir + fmt::format("particles_{:06d}.vtu", last));
+  const std::string contacts = read(dir + fmt::format("contacts_{:06d}.vtu", last));
+  const std::string walls = read(dir + fmt::format("walls_{:06d}.vtu", last));
   EXPECT_EQ(count(particles, "NumberOfPoints"), static_cast<long>(t.sim.particles.size()));
   for (const char* field : {"radius", "velocity", "displacement", "contacts"})
     EXPECT_NE(particles.find(std::string("Name=\"") + field + "\""), std::string::npos) << field;
   EXPECT_EQ(count(contacts, "NumberOfCells"), static_cast<long>(t.sim.contact_count()));
   EXPECT_NE(contacts.find("Name=\"normal_force\""), std::string::npos);
   EXPECT_EQ(count(walls, "NumberOfCells"), 2 + 48);  // two platens and a 48-facet cylinder
-  const std::string pvd = read(dir + "particles.pvd");
   for (const char* file : {"particles_000000.vtu", "particles_000001.vtu", "particles_000002.vtu"})
     EXPECT_NE(pvd.find(file), std::string::npos) << file;
 }
