@@ -9,8 +9,17 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 # -ffp-contract=off: no fused multiply-add contraction, so results do not depend on
 # which code path the compiler vectorises (bit-identical runs across thread counts).
+# -fno-math-errno -fno-trapping-math: sqrt and divisions may be vectorised and if-converted
+# (the batched contact loop, contact/pair_forces.cpp); IEEE results are unchanged.
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
-add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
+add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off -fno-math-errno -fno-trapping-math)
+# The contact loop is vectorised across contacts; with the build machine's vector width
+# (AVX2 / AVX-512) it runs about 1.4x faster than with the x86-64 baseline (SSE2), see
+# docs/performance.md. Turn off for a binary that must run on other machines.
+option(GRAINLAB_NATIVE "Compile for the build machine's instruction set (-march=native)" ON)
+if(GRAINLAB_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)

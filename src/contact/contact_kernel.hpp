@@ -34,13 +34,17 @@ struct ContactResult {
 // small-rotation "tumbling" correction by projection onto the new tangent plane with the
 // magnitude restored (Luding 2008 eq. 17, LAMMPS gk_rotate_rescale_vec). To first order in
 // the rotation angle the projection equals YADE's F_s -= F_s x (n_old x n_new).
+//
+// Branch-free (selects instead of ifs), so that a loop over a batch of contacts vectorises
+// (contact/pair_forces.cpp); the results are those of the branching form exactly.
 inline void rotate_into_tangent_plane(Vec3& shear_force, const Vec3& normal, double twist_angle) {
   const double magnitude2 = norm2(shear_force);
-  if (magnitude2 == 0.0) return;
   Vec3 f = shear_force + twist_angle * cross(normal, shear_force);
   f -= dot(f, normal) * normal;
   const double projected2 = norm2(f);
-  shear_force = projected2 > 0.0 ? f * std::sqrt(magnitude2 / projected2) : Vec3{};
+  // |F_s| = 0 gives f = 0 and projected2 = 0: the history stays zero.
+  const double rescale = projected2 > 0.0 ? std::sqrt(magnitude2 / projected2) : 0.0;
+  shear_force = f * rescale;
 }
 
 // Normal force: the elastic part plus, optionally, the dashpot.
@@ -71,11 +75,8 @@ inline ContactResult resolve_contact(const ContactProperties& props, const Conta
   shear_force -= (el.tangential_stiffness * dt) * tangential_velocity;
   const double limit = props.friction * normal_force;
   const double magnitude2 = norm2(shear_force);
-  bool sliding = false;
-  if (magnitude2 > limit * limit) {
-    shear_force *= magnitude2 > 0.0 ? limit / std::sqrt(magnitude2) : 0.0;
-    sliding = true;
-  }
+  const bool sliding = magnitude2 > limit * limit;  // then magnitude2 > 0
+  shear_force *= sliding ? limit / std::sqrt(magnitude2) : 1.0;
   return {normal_force * g.normal + shear_force, normal_force, el.normal_stiffness, el.tangential_stiffness, sliding};
 }
 

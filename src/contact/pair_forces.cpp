@@ -39,33 +39,91 @@ struct PairKinematics {
   double lever_j;
 };
 
-// Geometry and relative motion of the listed pair (i, j); false if the spheres do not touch.
-template <bool Periodic, bool Dashpot>
-inline bool pair_kinematics(const ParticleView& p, std::size_t i, std::uint32_t j, const PeriodicBox& box, double dt,
-                            PairKinematics& out) {
-  const Vec3 xi = p.position[i];
-  const double ri = p.radius[i];
-  const double rj = p.radius[j];
-  // l = x_j - x_i (its minimum image in a periodic cell)
-  const Vec3 branch = Periodic ? box.minimum_image(p.position[j] - xi) : p.position[j] - xi;
+// Geometry and relative motion of a pair from its branch vector l = x_j - x_i (the minimum
+// image in a periodic cell); true if the spheres touch. Branch-free: an open pair gets a zero
+// overlap (and so zero forces) for the caller to discard.
+inline bool contact_kinematics(const Vec3& branch, double ri, double rj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
+                               const Vec3& wj, double mi, double mj, double dt, PairKinematics& out) {
   const double distance2 = norm2(branch);
   const double contact_distance = ri + rj;
-  if (distance2 >= contact_distance * contact_distance) return false;
+  const bool touching = distance2 < contact_distance * contact_distance;
   const double distance = std::sqrt(distance2);
-  const double overlap = contact_distance - distance;          // delta = R_i + R_j - d
-  const Vec3 normal = branch * (1.0 / distance);               // n, i -> j
-  out.lever_i = ri - 0.5 * overlap;                            // contact point mid-lens (physics.md §1.1)
+  const double overlap = touching ? contact_distance - distance : 0.0;  // delta = R_i + R_j - d
+  const Vec3 normal = branch * (1.0 / distance);                        // n, i -> j
+  out.lever_i = ri - 0.5 * overlap;                                     // contact point mid-lens (physics.md §1.1)
   out.lever_j = rj - 0.5 * overlap;
-  const Vec3 wi = p.spin[i], wj = p.spin[j];
   ContactGeometry& g = out.geometry;
   g.overlap = overlap;
   g.normal = normal;
   // v_rel = (v_j + w_j x r_j) - (v_i + w_i x r_i), r_i = lever_i n, r_j = -lever_j n
-  g.relative_velocity = (p.velocity[j] - p.velocity[i]) - cross(wj, normal) * out.lever_j - cross(wi, normal) * out.lever_i;
+  g.relative_velocity = (vj - vi) - cross(wj, normal) * out.lever_j - cross(wi, normal) * out.lever_i;
   g.twist_angle = 0.5 * dt * dot(normal, wi + wj);
   g.effective_radius = ri * rj / contact_distance;  // 1/R* = 1/R_i + 1/R_j
-  g.effective_mass = Dashpot ? p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]) : 0.0;
-  return true;
+  g.effective_mass = mi * mj / (mi + mj);
+  return touching;
+}
+
+template <bool Periodic>
+inline Vec3 branch_vector(const ParticleView& p, std::size_t i, std::uint32_t j, const PeriodicBox& box) {
+  return Periodic ? box.minimum_image(p.position[j] - p.position[i]) : p.position[j] - p.position[i];
+}
+
+// A batch of consecutive listed pairs in structure-of-arrays form. The pair loop runs in three
+// passes over a batch: gather the particle data (scalar, indexed), resolve the contacts (a
+// loop without branches or indexed memory access, which the compiler vectorises), then
+// accumulate the forces in list order (scalar). Vectorising across contacts is what breaks
+// the long dependency chain of one Hertz–Mindlin contact (three square roots, two divisions).
+constexpr int kBatch = 64;
+struct alignas(64) PairBatch {
+  double branch_x[kBatch], branch_y[kBatch], branch_z[kBatch];
+  double vi_x[kBatch], vi_y[kBatch], vi_z[kBatch], vj_x[kBatch], vj_y[kBatch], vj_z[kBatch];
+  double wi_x[kBatch], wi_y[kBatch], wi_z[kBatch], wj_x[kBatch], wj_y[kBatch], wj_z[kBatch];
+  double ri[kBatch], rj[kBatch], mi[kBatch], mj[kBatch];
+  double shear_x[kBatch], shear_y[kBatch], shear_z[kBatch];  // history in, updated history out
+  double force_x[kBatch], force_y[kBatch], force_z[kBatch];  // on j
+  double torque_i_x[kBatch], torque_i_y[kBatch], torque_i_z[kBatch];
+  double torque_j_x[kBatch], torque_j_y[kBatch], torque_j_z[kBatch];
+  // The pair's contact properties (ContactProperties fields), one array per field.
+  double youngs[kBatch], shear_modulus[kBatch], friction[kBatch], beta[kBatch], kn[kBatch], kt[kBatch];
+  std::uint32_t first[kBatch], second[kBatch];
+  double touching[kBatch];  // 1 or 0 (a double, so that the resolve loop has one element width)
+};
+
+template <class Law, bool Dashpot>
+void resolve_batch(PairBatch& __restrict b, int count, double dt) {
+  for (int m = 0; m < count; ++m) {
+    PairKinematics c;
+    const bool touching = contact_kinematics(
+        {b.branch_x[m], b.branch_y[m], b.branch_z[m]}, b.ri[m], b.rj[m], {b.vi_x[m], b.vi_y[m], b.vi_z[m]},
+        {b.vj_x[m], b.vj_y[m], b.vj_z[m]}, {b.wi_x[m], b.wi_y[m], b.wi_z[m]}, {b.wj_x[m], b.wj_y[m], b.wj_z[m]},
+        b.mi[m], b.mj[m], dt, c);
+    ContactProperties props;
+    props.effective_youngs = b.youngs[m];
+    props.effective_shear = b.shear_modulus[m];
+    props.friction = b.friction[m];
+    props.damping_beta = b.beta[m];
+    props.normal_stiffness = b.kn[m];
+    props.tangential_stiffness = b.kt[m];
+    Vec3 shear{b.shear_x[m], b.shear_y[m], b.shear_z[m]};
+    const ContactResult r = resolve_contact<Law, Dashpot>(props, c.geometry, shear, dt);
+    // Torques: tau_i = r_i x F_i = -lever_i n x F_j ; tau_j = r_j x F_j = -lever_j n x F_j.
+    const Vec3 n_cross_f = cross(c.geometry.normal, r.force_on_j);
+    const Vec3 torque_i = n_cross_f * (-c.lever_i), torque_j = n_cross_f * (-c.lever_j);
+    // Open contact: no force, and its tangential history is dropped (YADE requestErase; LAMMPS touch = 0).
+    b.shear_x[m] = touching ? shear.x : 0.0;
+    b.shear_y[m] = touching ? shear.y : 0.0;
+    b.shear_z[m] = touching ? shear.z : 0.0;
+    b.force_x[m] = r.force_on_j.x;
+    b.force_y[m] = r.force_on_j.y;
+    b.force_z[m] = r.force_on_j.z;
+    b.torque_i_x[m] = torque_i.x;
+    b.torque_i_y[m] = torque_i.y;
+    b.torque_i_z[m] = torque_i.z;
+    b.torque_j_x[m] = torque_j.x;
+    b.torque_j_y[m] = torque_j.y;
+    b.torque_j_z[m] = torque_j.z;
+    b.touching[m] = touching ? 1.0 : 0.0;
+  }
 }
 
 template <class Law, bool Dashpot, bool Periodic>
@@ -84,49 +142,90 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
   const PeriodicBox box = list.periodic_box.value_or(PeriodicBox{});
   const std::size_t block = list.block_size;
 
-  auto block_pass = [&](std::size_t b) {
-    const std::size_t lo = b * block, hi = std::min(n, lo + block);
+  auto block_pass = [&](std::size_t blk, PairBatch& b) {
+    const std::size_t lo = blk * block, hi = std::min(n, lo + block);
     std::fill(force + lo, force + hi, Vec3{});
     std::fill(torque + lo, torque + hi, Vec3{});
-    std::uint32_t slot = list.block_first_cross[b];
-    for (std::size_t i = lo; i < hi; ++i) {
-      Vec3 row_force, row_torque;
-      for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
+    std::uint32_t slot = list.block_first_cross[blk];
+    // Row accumulator of the particle whose row is being summed.
+    std::size_t row = lo;
+    Vec3 row_force, row_torque;
+    bool row_touched = false;
+    auto flush_row = [&] {
+      if (row_touched) force[row] += row_force, torque[row] += row_torque;
+      row_force = row_torque = Vec3{};
+      row_touched = false;
+    };
+    std::size_t i = lo;
+    const std::uint32_t k_end = row_start[hi];
+    for (std::uint32_t k0 = row_start[lo]; k0 < k_end; k0 += kBatch) {
+      const int count = static_cast<int>(std::min<std::uint32_t>(kBatch, k_end - k0));
+      // 1. Gather.
+      for (int m = 0; m < count; ++m) {
+        const std::uint32_t k = k0 + m;
+        while (row_start[i + 1] <= k) ++i;
         const std::uint32_t j = partner[k];
+        const Vec3 l = branch_vector<Periodic>(p, i, j, box);
+        b.branch_x[m] = l.x, b.branch_y[m] = l.y, b.branch_z[m] = l.z;
+        const Vec3 vi = p.velocity[i], vj = p.velocity[j], wi = p.spin[i], wj = p.spin[j];
+        b.vi_x[m] = vi.x, b.vi_y[m] = vi.y, b.vi_z[m] = vi.z;
+        b.vj_x[m] = vj.x, b.vj_y[m] = vj.y, b.vj_z[m] = vj.z;
+        b.wi_x[m] = wi.x, b.wi_y[m] = wi.y, b.wi_z[m] = wi.z;
+        b.wj_x[m] = wj.x, b.wj_y[m] = wj.y, b.wj_z[m] = wj.z;
+        b.ri[m] = p.radius[i], b.rj[m] = p.radius[j];
+        b.mi[m] = p.mass[i], b.mj[m] = p.mass[j];
+        const Vec3 s = shear[k];
+        b.shear_x[m] = s.x, b.shear_y[m] = s.y, b.shear_z[m] = s.z;
+        const ContactProperties& props = table(p.material[i], p.material[j]);
+        b.youngs[m] = props.effective_youngs, b.shear_modulus[m] = props.effective_shear;
+        b.friction[m] = props.friction, b.beta[m] = props.damping_beta;
+        b.kn[m] = props.normal_stiffness, b.kt[m] = props.tangential_stiffness;
+        b.first[m] = static_cast<std::uint32_t>(i);
+        b.second[m] = j;
+      }
+      // 2. Resolve (vectorised).
+      resolve_batch<Law, Dashpot>(b, count, dt);
+      // 3. Accumulate in list order; store the history.
+      for (int m = 0; m < count; ++m) {
+        shear[k0 + m] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
+        if (b.first[m] != row) {
+          flush_row();
+          row = b.first[m];
+        }
+        const std::uint32_t j = b.second[m];
         const bool crossing = j >= hi;
-        PairKinematics c;
-        if (!pair_kinematics<Periodic, Dashpot>(p, i, j, box, dt, c)) {
-          // Open contact: its tangential history is dropped (YADE requestErase; LAMMPS touch = 0).
-          shear[k] = Vec3{};
+        if (b.touching[m] == 0.0) {
           if (crossing) deferred_touching[slot++] = 0;
           continue;
         }
-        const ContactProperties& props = table(p.material[i], p.material[j]);
-        const ContactResult r = resolve_contact<Law, Dashpot>(props, c.geometry, shear[k], dt);
-        // Torques: tau_i = r_i x F_i = -lever_i n x F_j ; tau_j = r_j x F_j = -lever_j n x F_j.
-        const Vec3 n_cross_f = cross(c.geometry.normal, r.force_on_j);
-        const Vec3 torque_j = n_cross_f * (-c.lever_j);
-        row_force -= r.force_on_j;
-        row_torque += n_cross_f * (-c.lever_i);
+        const Vec3 f{b.force_x[m], b.force_y[m], b.force_z[m]};
+        const Vec3 tj{b.torque_j_x[m], b.torque_j_y[m], b.torque_j_z[m]};
+        row_force -= f;
+        row_torque += Vec3{b.torque_i_x[m], b.torque_i_y[m], b.torque_i_z[m]};
+        row_touched = true;
         if (crossing) {
-          deferred_force[slot] = r.force_on_j;
-          deferred_torque[slot] = torque_j;
+          deferred_force[slot] = f;
+          deferred_torque[slot] = tj;
           deferred_touching[slot++] = 1;
         } else {
-          force[j] += r.force_on_j;
-          torque[j] += torque_j;
+          force[j] += f;
+          torque[j] += tj;
         }
       }
-      force[i] += row_force;
-      torque[i] += row_torque;
     }
+    flush_row();
   };
   const std::size_t blocks = list.block_count();
   if (blocks > 1 && n >= kParallelThreshold) {
-#pragma omp parallel for schedule(dynamic, 1)
-    for (std::size_t b = 0; b < blocks; ++b) block_pass(b);
+#pragma omp parallel
+    {
+      PairBatch batch;
+#pragma omp for schedule(dynamic, 1)
+      for (std::size_t blk = 0; blk < blocks; ++blk) block_pass(blk, batch);
+    }
   } else {
-    for (std::size_t b = 0; b < blocks; ++b) block_pass(b);
+    PairBatch batch;
+    for (std::size_t blk = 0; blk < blocks; ++blk) block_pass(blk, batch);
   }
 
   // Cross pairs last, in ascending first member.
@@ -152,7 +251,8 @@ void evaluate(const Particles& particles, const ContactPropertyTable& table, con
     for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
       const std::uint32_t j = list.partner[k];
       PairKinematics c;
-      if (!pair_kinematics<Periodic, Dashpot>(p, i, j, box, 0.0, c)) {
+      if (!contact_kinematics(branch_vector<Periodic>(p, i, j, box), p.radius[i], p.radius[j], p.velocity[i],
+                              p.velocity[j], p.spin[i], p.spin[j], p.mass[i], p.mass[j], 0.0, c)) {
         out.touching[k] = 0;
         out.force_on_j[k] = out.torque_i[k] = out.torque_j[k] = Vec3{};
         out.overlap[k] = out.normal_force[k] = out.normal_stiffness[k] = 0.0;

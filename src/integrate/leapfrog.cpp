@@ -1,13 +1,21 @@
 #include "integrate/leapfrog.hpp"
 
+#include <bit>
+#include <cstdint>
+
 #include "util/parallel.hpp"
 
 namespace grainlab {
 
 namespace {
-// Branch-free sign (sign(0) = 0): in a jammed packing the velocities oscillate about zero, so
-// the sign is random and a branch on it mispredicts about half the time.
-inline double sign(double x) { return static_cast<double>(x > 0.0) - static_cast<double>(x < 0.0); }
+// Branch-free sign (sign(0) = 0), on the bits: in a jammed packing the velocities oscillate
+// about zero, so the sign is random and a branch on it (which GCC emits even for
+// (x > 0) - (x < 0)) mispredicts about half the time.
+inline double sign(double x) {
+  const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
+  const std::uint64_t nonzero = static_cast<std::uint64_t>((bits << 1) != 0);  // not +-0
+  return std::bit_cast<double>((bits & 0x8000000000000000ull) | (-nonzero & 0x3FF0000000000000ull));
+}
 
 // Cundall's local damping on one component: -alpha |F| sign(v), with v the on-step velocity
 // predicted from the half-step one.
