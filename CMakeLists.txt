@@ -30,6 +30,7 @@ find_package(OpenMP REQUIRED)
 
 add_library(grainlab_core
   src/geometry/neighbor_list.cpp
+  src/geometry/spatial_sort.cpp
   src/contact/pair_forces.cpp
   src/walls/walls.cpp
   src/walls/wall_forces.cpp

@@ -34,6 +34,7 @@ Simulation make_standard_workload(const SpherePacking& packing, const WorkloadSe
 BenchmarkResult run_benchmark(Simulation& sim, std::uint64_t warmup, std::uint64_t steps) {
   for (std::uint64_t s = 0; s < warmup; ++s) sim.advance();
   const std::uint64_t builds_before = sim.neighbors.build_count;
+  const std::uint64_t sorts_before = sim.sort_count;
   const auto start = std::chrono::steady_clock::now();
   for (std::uint64_t s = 0; s < steps; ++s) sim.advance();
   const auto stop = std::chrono::steady_clock::now();
@@ -44,6 +45,8 @@ BenchmarkResult run_benchmark(Simulation& sim, std::uint64_t warmup, std::uint64
   r.threads = omp_get_max_threads();
   r.rebuilds = sim.neighbors.build_count - builds_before;
   r.listed_pairs = sim.neighbors.pair_count();
+  r.cross_pairs = sim.neighbors.cross_pair_count();
+  r.sorts = sim.sort_count - sorts_before;
   r.wall_seconds = std::chrono::duration<double>(stop - start).count();
   return r;
 }

@@ -32,6 +32,8 @@ struct BenchmarkResult {
   int threads = 0;
   std::uint64_t rebuilds = 0;          // neighbour rebuilds during the timed steps
   std::size_t listed_pairs = 0;        // Verlet list pairs at the end
+  std::size_t cross_pairs = 0;         // of which cross the fixed force blocks (deferred sums)
+  std::uint64_t sorts = 0;             // spatial sorts during the timed steps
   double wall_seconds = 0.0;
   double microseconds_per_particle_step() const { return 1e6 * wall_seconds / (double(steps) * double(particles)); }
   double particle_steps_per_second() const { return double(steps) * double(particles) / wall_seconds; }

@@ -171,6 +171,8 @@ int bench(const BenchOptions& o) {
   fmt::print("steps:                     {}\n", r.steps);
   fmt::print("threads:                   {}\n", r.threads);
   fmt::print("neighbor_rebuilds:         {}\n", r.rebuilds);
+  fmt::print("spatial_sorts:             {}\n", r.sorts);
+  fmt::print("cross_block_pairs:         {:.3f}\n", r.listed_pairs ? double(r.cross_pairs) / double(r.listed_pairs) : 0.0);
   fmt::print("wall_time_s:               {:.4f}\n", r.wall_seconds);
   fmt::print("us_per_particle_step:      {:.5f}\n", r.microseconds_per_particle_step());
   fmt::print("particle_steps_per_s:      {:.4g}\n", r.particle_steps_per_second());

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "contact/contact_kernel.hpp"
 #include "util/parallel.hpp"
@@ -14,7 +15,7 @@ void PairContactResults::resize(std::size_t n) {
 }
 
 void CrossPairForces::resize(std::size_t n) {
-  force_on_j.resize(n); torque_j.resize(n); touching.resize(n);
+  force_on_j.resize(n); torque_j.resize(n);
 }
 
 namespace {
@@ -42,7 +43,8 @@ struct PairKinematics {
 // Geometry and relative motion of a pair from its branch vector l = x_j - x_i (the minimum
 // image in a periodic cell); true if the spheres touch. Branch-free: an open pair gets a zero
 // overlap (and so zero forces) for the caller to discard.
-inline bool contact_kinematics(const Vec3& branch, double ri, double rj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
+// `velocity_difference` is v_j - v_i.
+inline bool contact_kinematics(const Vec3& branch, double ri, double rj, const Vec3& velocity_difference, const Vec3& wi,
                                const Vec3& wj, double mi, double mj, double dt, PairKinematics& out) {
   const double distance2 = norm2(branch);
   const double contact_distance = ri + rj;
@@ -56,7 +58,7 @@ inline bool contact_kinematics(const Vec3& branch, double ri, double rj, const V
   g.overlap = overlap;
   g.normal = normal;
   // v_rel = (v_j + w_j x r_j) - (v_i + w_i x r_i), r_i = lever_i n, r_j = -lever_j n
-  g.relative_velocity = (vj - vi) - cross(wj, normal) * out.lever_j - cross(wi, normal) * out.lever_i;
+  g.relative_velocity = velocity_difference - cross(wj, normal) * out.lever_j - cross(wi, normal) * out.lever_i;
   g.twist_angle = 0.5 * dt * dot(normal, wi + wj);
   g.effective_radius = ri * rj / contact_distance;  // 1/R* = 1/R_i + 1/R_j
   g.effective_mass = mi * mj / (mi + mj);
@@ -71,39 +73,42 @@ inline Vec3 branch_vector(const ParticleView& p, std::size_t i, std::uint32_t j,
 // A batch of consecutive listed pairs in structure-of-arrays form. The pair loop runs in three
 // passes over a batch: gather the particle data (scalar, indexed), resolve the contacts (a
 // loop without branches or indexed memory access, which the compiler vectorises), then
-// accumulate the forces in list order (scalar). Vectorising across contacts is what breaks
-// the long dependency chain of one Hertz–Mindlin contact (three square roots, two divisions).
+// accumulate the forces in list order (scalar, branch-free). Vectorising across contacts is
+// what breaks the long dependency chain of one Hertz–Mindlin contact (three square roots, two
+// divisions).
 constexpr int kBatch = 64;
 struct alignas(64) PairBatch {
-  double branch_x[kBatch], branch_y[kBatch], branch_z[kBatch];
-  double vi_x[kBatch], vi_y[kBatch], vi_z[kBatch], vj_x[kBatch], vj_y[kBatch], vj_z[kBatch];
+  double branch_x[kBatch], branch_y[kBatch], branch_z[kBatch];  // l = x_j - x_i (minimum image)
+  double dv_x[kBatch], dv_y[kBatch], dv_z[kBatch];              // v_j - v_i
   double wi_x[kBatch], wi_y[kBatch], wi_z[kBatch], wj_x[kBatch], wj_y[kBatch], wj_z[kBatch];
-  double ri[kBatch], rj[kBatch], mi[kBatch], mj[kBatch];
-  double shear_x[kBatch], shear_y[kBatch], shear_z[kBatch];  // history in, updated history out
-  double force_x[kBatch], force_y[kBatch], force_z[kBatch];  // on j
+  double ri[kBatch], rj[kBatch], mi[kBatch], mj[kBatch];        // masses: the dashpot only
+  double shear_x[kBatch], shear_y[kBatch], shear_z[kBatch];     // history in, updated history out
+  double force_x[kBatch], force_y[kBatch], force_z[kBatch];     // on j; zero for an open pair
   double torque_i_x[kBatch], torque_i_y[kBatch], torque_i_z[kBatch];
   double torque_j_x[kBatch], torque_j_y[kBatch], torque_j_z[kBatch];
-  // The pair's contact properties (ContactProperties fields), one array per field.
+  // The pair's contact properties (ContactProperties fields), one array per field; unused
+  // when every pair has the same properties (one material).
   double youngs[kBatch], shear_modulus[kBatch], friction[kBatch], beta[kBatch], kn[kBatch], kt[kBatch];
   std::uint32_t first[kBatch], second[kBatch];
-  double touching[kBatch];  // 1 or 0 (a double, so that the resolve loop has one element width)
 };
 
-template <class Law, bool Dashpot>
-void resolve_batch(PairBatch& __restrict b, int count, double dt) {
+template <class Law, bool Dashpot, bool Uniform>
+void resolve_batch(PairBatch& __restrict b, int count, double dt, const ContactProperties& uniform) {
   for (int m = 0; m < count; ++m) {
     PairKinematics c;
     const bool touching = contact_kinematics(
-        {b.branch_x[m], b.branch_y[m], b.branch_z[m]}, b.ri[m], b.rj[m], {b.vi_x[m], b.vi_y[m], b.vi_z[m]},
-        {b.vj_x[m], b.vj_y[m], b.vj_z[m]}, {b.wi_x[m], b.wi_y[m], b.wi_z[m]}, {b.wj_x[m], b.wj_y[m], b.wj_z[m]},
-        b.mi[m], b.mj[m], dt, c);
-    ContactProperties props;
-    props.effective_youngs = b.youngs[m];
-    props.effective_shear = b.shear_modulus[m];
-    props.friction = b.friction[m];
-    props.damping_beta = b.beta[m];
-    props.normal_stiffness = b.kn[m];
-    props.tangential_stiffness = b.kt[m];
+        {b.branch_x[m], b.branch_y[m], b.branch_z[m]}, b.ri[m], b.rj[m], {b.dv_x[m], b.dv_y[m], b.dv_z[m]},
+        {b.wi_x[m], b.wi_y[m], b.wi_z[m]}, {b.wj_x[m], b.wj_y[m], b.wj_z[m]}, Dashpot ? b.mi[m] : 1.0,
+        Dashpot ? b.mj[m] : 1.0, dt, c);
+    ContactProperties props = uniform;
+    if constexpr (!Uniform) {
+      props.effective_youngs = b.youngs[m];
+      props.effective_shear = b.shear_modulus[m];
+      props.friction = b.friction[m];
+      props.damping_beta = b.beta[m];
+      props.normal_stiffness = b.kn[m];
+      props.tangential_stiffness = b.kt[m];
+    }
     Vec3 shear{b.shear_x[m], b.shear_y[m], b.shear_z[m]};
     const ContactResult r = resolve_contact<Law, Dashpot>(props, c.geometry, shear, dt);
     // Torques: tau_i = r_i x F_i = -lever_i n x F_j ; tau_j = r_j x F_j = -lever_j n x F_j.
@@ -113,20 +118,19 @@ void resolve_batch(PairBatch& __restrict b, int count, double dt) {
     b.shear_x[m] = touching ? shear.x : 0.0;
     b.shear_y[m] = touching ? shear.y : 0.0;
     b.shear_z[m] = touching ? shear.z : 0.0;
-    b.force_x[m] = r.force_on_j.x;
-    b.force_y[m] = r.force_on_j.y;
-    b.force_z[m] = r.force_on_j.z;
-    b.torque_i_x[m] = torque_i.x;
-    b.torque_i_y[m] = torque_i.y;
-    b.torque_i_z[m] = torque_i.z;
-    b.torque_j_x[m] = torque_j.x;
-    b.torque_j_y[m] = torque_j.y;
-    b.torque_j_z[m] = torque_j.z;
-    b.touching[m] = touching ? 1.0 : 0.0;
+    b.force_x[m] = touching ? r.force_on_j.x : 0.0;
+    b.force_y[m] = touching ? r.force_on_j.y : 0.0;
+    b.force_z[m] = touching ? r.force_on_j.z : 0.0;
+    b.torque_i_x[m] = touching ? torque_i.x : 0.0;
+    b.torque_i_y[m] = touching ? torque_i.y : 0.0;
+    b.torque_i_z[m] = touching ? torque_i.z : 0.0;
+    b.torque_j_x[m] = touching ? torque_j.x : 0.0;
+    b.torque_j_y[m] = touching ? torque_j.y : 0.0;
+    b.torque_j_z[m] = touching ? torque_j.z : 0.0;
   }
 }
 
-template <class Law, bool Dashpot, bool Periodic>
+template <class Law, bool Dashpot, bool Periodic, bool Uniform>
 void accumulate(Particles& particles, const ContactPropertyTable& table, double dt, NeighborList& list,
                 CrossPairForces& deferred) {
   const std::size_t n = particles.size();
@@ -135,85 +139,66 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
   Vec3* __restrict torque = particles.torque.data();
   const std::uint32_t* __restrict row_start = list.row_start.data();
   const std::uint32_t* __restrict partner = list.partner.data();
+  const std::uint32_t* __restrict pair_first = list.first.data();
   Vec3* __restrict shear = list.shear_force.data();
   Vec3* __restrict deferred_force = deferred.force_on_j.data();
   Vec3* __restrict deferred_torque = deferred.torque_j.data();
-  std::uint8_t* __restrict deferred_touching = deferred.touching.data();
   const PeriodicBox box = list.periodic_box.value_or(PeriodicBox{});
   const std::size_t block = list.block_size;
+  const ContactProperties uniform = table.pair.empty() ? ContactProperties{} : table.pair.front();
 
   auto block_pass = [&](std::size_t blk, PairBatch& b) {
     const std::size_t lo = blk * block, hi = std::min(n, lo + block);
     std::fill(force + lo, force + hi, Vec3{});
     std::fill(torque + lo, torque + hi, Vec3{});
     std::uint32_t slot = list.block_first_cross[blk];
-    // Row accumulator of the particle whose row is being summed.
-    std::size_t row = lo;
-    Vec3 row_force, row_torque;
-    bool row_touched = false;
-    auto flush_row = [&] {
-      if (row_touched) force[row] += row_force, torque[row] += row_torque;
-      row_force = row_torque = Vec3{};
-      row_touched = false;
-    };
-    std::size_t i = lo;
+    std::fill(deferred_force + slot, deferred_force + list.block_first_cross[blk + 1], Vec3{});
+    std::fill(deferred_torque + slot, deferred_torque + list.block_first_cross[blk + 1], Vec3{});
     const std::uint32_t k_end = row_start[hi];
     for (std::uint32_t k0 = row_start[lo]; k0 < k_end; k0 += kBatch) {
       const int count = static_cast<int>(std::min<std::uint32_t>(kBatch, k_end - k0));
       // 1. Gather.
       for (int m = 0; m < count; ++m) {
         const std::uint32_t k = k0 + m;
-        while (row_start[i + 1] <= k) ++i;
-        const std::uint32_t j = partner[k];
+        const std::uint32_t i = pair_first[k], j = partner[k];
         const Vec3 l = branch_vector<Periodic>(p, i, j, box);
         b.branch_x[m] = l.x, b.branch_y[m] = l.y, b.branch_z[m] = l.z;
-        const Vec3 vi = p.velocity[i], vj = p.velocity[j], wi = p.spin[i], wj = p.spin[j];
-        b.vi_x[m] = vi.x, b.vi_y[m] = vi.y, b.vi_z[m] = vi.z;
-        b.vj_x[m] = vj.x, b.vj_y[m] = vj.y, b.vj_z[m] = vj.z;
+        const Vec3 dv = p.velocity[j] - p.velocity[i];
+        b.dv_x[m] = dv.x, b.dv_y[m] = dv.y, b.dv_z[m] = dv.z;
+        const Vec3 wi = p.spin[i], wj = p.spin[j];
         b.wi_x[m] = wi.x, b.wi_y[m] = wi.y, b.wi_z[m] = wi.z;
         b.wj_x[m] = wj.x, b.wj_y[m] = wj.y, b.wj_z[m] = wj.z;
         b.ri[m] = p.radius[i], b.rj[m] = p.radius[j];
-        b.mi[m] = p.mass[i], b.mj[m] = p.mass[j];
+        if constexpr (Dashpot) b.mi[m] = p.mass[i], b.mj[m] = p.mass[j];
         const Vec3 s = shear[k];
         b.shear_x[m] = s.x, b.shear_y[m] = s.y, b.shear_z[m] = s.z;
-        const ContactProperties& props = table(p.material[i], p.material[j]);
-        b.youngs[m] = props.effective_youngs, b.shear_modulus[m] = props.effective_shear;
-        b.friction[m] = props.friction, b.beta[m] = props.damping_beta;
-        b.kn[m] = props.normal_stiffness, b.kt[m] = props.tangential_stiffness;
-        b.first[m] = static_cast<std::uint32_t>(i);
+        if constexpr (!Uniform) {
+          const ContactProperties& props = table(p.material[i], p.material[j]);
+          b.youngs[m] = props.effective_youngs, b.shear_modulus[m] = props.effective_shear;
+          b.friction[m] = props.friction, b.beta[m] = props.damping_beta;
+          b.kn[m] = props.normal_stiffness, b.kt[m] = props.tangential_stiffness;
+        }
+        b.first[m] = i;
         b.second[m] = j;
       }
       // 2. Resolve (vectorised).
-      resolve_batch<Law, Dashpot>(b, count, dt);
-      // 3. Accumulate in list order; store the history.
+      resolve_batch<Law, Dashpot, Uniform>(b, count, dt, uniform);
+      // 3. Accumulate in list order (an open pair adds zeros); store the history. A pair whose
+      // second member lies in a later block goes to its own slot, added last.
       for (int m = 0; m < count; ++m) {
         shear[k0 + m] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
-        if (b.first[m] != row) {
-          flush_row();
-          row = b.first[m];
-        }
-        const std::uint32_t j = b.second[m];
+        const std::uint32_t i = b.first[m], j = b.second[m];
         const bool crossing = j >= hi;
-        if (b.touching[m] == 0.0) {
-          if (crossing) deferred_touching[slot++] = 0;
-          continue;
-        }
         const Vec3 f{b.force_x[m], b.force_y[m], b.force_z[m]};
-        const Vec3 tj{b.torque_j_x[m], b.torque_j_y[m], b.torque_j_z[m]};
-        row_force -= f;
-        row_torque += Vec3{b.torque_i_x[m], b.torque_i_y[m], b.torque_i_z[m]};
-        row_touched = true;
-        if (crossing) {
-          deferred_force[slot] = f;
-          deferred_torque[slot] = tj;
-          deferred_touching[slot++] = 1;
-        } else {
-          force[j] += f;
-          torque[j] += tj;
-        }
+        force[i] -= f;
+        torque[i] += Vec3{b.torque_i_x[m], b.torque_i_y[m], b.torque_i_z[m]};
+        Vec3& force_j = crossing ? deferred_force[slot] : force[j];
+        Vec3& torque_j = crossing ? deferred_torque[slot] : torque[j];
+        force_j += f;
+        torque_j += Vec3{b.torque_j_x[m], b.torque_j_y[m], b.torque_j_z[m]};
+        slot += crossing;
       }
     }
-    flush_row();
   };
   const std::size_t blocks = list.block_count();
   if (blocks > 1 && n >= kParallelThreshold) {
@@ -234,10 +219,8 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
   const std::uint32_t* __restrict cross_slot = list.cross_slot.data();
   for_each_index(n, [=](std::size_t q) {
     for (std::uint32_t c = cross_start[q]; c < cross_start[q + 1]; ++c) {
-      const std::uint32_t s = cross_slot[c];
-      if (!deferred_touching[s]) continue;
-      force[q] += deferred_force[s];
-      torque[q] += deferred_torque[s];
+      force[q] += deferred_force[cross_slot[c]];
+      torque[q] += deferred_torque[cross_slot[c]];
     }
   });
 }
@@ -251,8 +234,8 @@ void evaluate(const Particles& particles, const ContactPropertyTable& table, con
     for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
       const std::uint32_t j = list.partner[k];
       PairKinematics c;
-      if (!contact_kinematics(branch_vector<Periodic>(p, i, j, box), p.radius[i], p.radius[j], p.velocity[i],
-                              p.velocity[j], p.spin[i], p.spin[j], p.mass[i], p.mass[j], 0.0, c)) {
+      if (!contact_kinematics(branch_vector<Periodic>(p, i, j, box), p.radius[i], p.radius[j], p.velocity[j] - p.velocity[i],
+                              p.spin[i], p.spin[j], p.mass[i], p.mass[j], 0.0, c)) {
         out.touching[k] = 0;
         out.force_on_j[k] = out.torque_i[k] = out.torque_j[k] = Vec3{};
         out.overlap[k] = out.normal_force[k] = out.normal_stiffness[k] = 0.0;
@@ -297,8 +280,12 @@ void dispatch(ContactLaw law, bool dashpot, bool periodic, F&& f) {
 void accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,
                             NeighborList& list, CrossPairForces& cross_forces) {
   cross_forces.resize(list.cross_pair_count());
+  bool uniform = true;  // one set of contact properties for every pair (one material)
+  for (const ContactProperties& c : table.pair)
+    uniform = uniform && std::memcmp(&c, &table.pair.front(), sizeof(ContactProperties)) == 0;
   dispatch(law, has_dashpot(table), list.periodic_box.has_value(), [&]<class Law, bool D, bool P>() {
-    accumulate<Law, D, P>(particles, table, shear_dt, list, cross_forces);
+    if (uniform) accumulate<Law, D, P, true>(particles, table, shear_dt, list, cross_forces);
+    else accumulate<Law, D, P, false>(particles, table, shear_dt, list, cross_forces);
   });
 }
 

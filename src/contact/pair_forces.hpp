@@ -28,7 +28,6 @@ struct PairContactResults {
 struct CrossPairForces {
   std::vector<Vec3> force_on_j;  // N
   std::vector<Vec3> torque_j;    // N m
-  std::vector<std::uint8_t> touching;
   void resize(std::size_t n);
 };
 
@@ -39,9 +38,9 @@ struct CrossPairForces {
 //
 // Summation order (fixed, so results never depend on the thread count, the skin or when the
 // list was rebuilt): the particles are cut into the list's fixed blocks. Within a block, a
-// particle p first receives the forces of its pairs (i, p) with i in the same block, in
-// ascending i, then the sum of its own row (p, j) in ascending j; pairs whose second member lies
-// in a later block ("cross pairs") are stored per slot and added last, in ascending i. Blocks
+// particle's force is summed in list order (rows by ascending first member, each row by
+// ascending second member), except that pairs whose second member lies in a later block
+// ("cross pairs") are stored per slot and added to it last, in ascending first member. Blocks
 // are independent and run in parallel; LAMMPS' and YADE's per-thread force arrays reduce in
 // thread order instead, which is why their results change with the thread count.
 void accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,

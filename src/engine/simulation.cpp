@@ -2,12 +2,14 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <stdexcept>
 
 #include "contact/hertz_mindlin.hpp"
 #include "contact/pair_forces.hpp"
+#include "geometry/spatial_sort.hpp"
 #include "integrate/leapfrog.hpp"
 #include "util/parallel.hpp"
 #include "walls/wall_forces.hpp"
@@ -29,6 +31,22 @@ void Particles::add(const Vec3& x, double r, const Vec3& v, const Vec3& w, std::
   material.push_back(mat);
   blocked.push_back(blocked_dofs);
   id.push_back(static_cast<std::uint32_t>(id.size()));
+}
+
+namespace {
+template <class T>
+void permute_array(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
+  std::vector<T> out(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
+  v = std::move(out);
+}
+}  // namespace
+
+void Particles::permute(const std::vector<std::uint32_t>& order) {
+  permute_array(position, order); permute_array(velocity, order); permute_array(angular_velocity, order);
+  permute_array(force, order); permute_array(torque, order); permute_array(applied_force, order);
+  permute_array(radius, order); permute_array(mass, order); permute_array(inertia, order);
+  permute_array(material, order); permute_array(blocked, order); permute_array(id, order);
 }
 
 void Particles::resize(std::size_t n) {
@@ -73,6 +91,7 @@ void Simulation::initialize_without_forces() {
 void Simulation::initialize() {
   if (settings.threads > 0) omp_set_num_threads(settings.threads);
   refresh_contact_properties();
+  if (sort_due(0)) sort_particles();
   rebuild_neighbors();
   // Nothing has moved yet: no tangential increment at t = 0.
   const double dt = settings.time_step;
@@ -90,6 +109,66 @@ void Simulation::rebuild_neighbors() {
     w.candidates.assign(find_wall_candidates(w, particles, settings.skin));
     w.travel_since_build = 0.0;
   }
+}
+
+bool Simulation::sort_due(std::uint64_t step_index) const {
+  return settings.sort_every > 0 && particles.size() >= kSortMinParticles && step_index % settings.sort_every == 0;
+}
+
+void Simulation::sort_particles() {
+  const std::size_t n = particles.size();
+  if (n == 0) return;
+  // Bins of one largest diameter over the periodic cell or the bounding box.
+  Vec3 lo = particles.position[0], hi = lo;
+  double r_max = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], particles.position[i][k]);
+      hi[k] = std::max(hi[k], particles.position[i][k]);
+    }
+    r_max = std::max(r_max, particles.radius[i]);
+  }
+  if (settings.periodic) lo = settings.periodic->lo, hi = settings.periodic->hi;
+  const std::vector<std::uint32_t> order = morton_order(particles.position, lo, hi, 2.0 * r_max);
+  std::vector<std::uint32_t> new_index(n);
+  for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
+
+  // Tangential history in the new numbering. A pair whose members change order stores the
+  // force on its new second member: -F.
+  struct Held { std::uint32_t i, j; Vec3 shear; };
+  std::vector<Held> held;
+  for (std::size_t i = 0; i < n && neighbors.row_start.size() == n + 1; ++i)
+    for (std::uint32_t k = neighbors.row_start[i]; k < neighbors.row_start[i + 1]; ++k) {
+      if (neighbors.shear_force[k] == Vec3{}) continue;
+      std::uint32_t a = new_index[i], b = new_index[neighbors.partner[k]];
+      Vec3 f = neighbors.shear_force[k];
+      if (a > b) std::swap(a, b), f = -f;
+      held.push_back({a, b, f});
+    }
+  std::sort(held.begin(), held.end(), [](const Held& x, const Held& y) { return x.i != y.i ? x.i < y.i : x.j < y.j; });
+  neighbors.row_start.assign(n + 1, 0);
+  neighbors.partner.resize(held.size());
+  neighbors.shear_force.resize(held.size());
+  for (std::size_t h = 0; h < held.size(); ++h) {
+    ++neighbors.row_start[held[h].i + 1];
+    neighbors.partner[h] = held[h].j;
+    neighbors.shear_force[h] = held[h].shear;
+  }
+  for (std::size_t i = 0; i < n; ++i) neighbors.row_start[i + 1] += neighbors.row_start[i];
+  // Wall candidates, renumbered and back in ascending particle order.
+  for (Wall& w : walls) {
+    std::vector<std::pair<std::uint32_t, Vec3>> c(w.candidates.particle.size());
+    for (std::size_t q = 0; q < c.size(); ++q) c[q] = {new_index[w.candidates.particle[q]], w.candidates.shear_force[q]};
+    std::sort(c.begin(), c.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (std::size_t q = 0; q < c.size(); ++q) w.candidates.particle[q] = c[q].first, w.candidates.shear_force[q] = c[q].second;
+  }
+  particles.permute(order);
+  if (acceleration_.size() == n) {
+    permute_array(acceleration_, order);
+    permute_array(angular_acceleration_, order);
+  }
+  ++sort_count;
+  invalidate_neighbors();  // the next step (or initialize) rebuilds the lists around the new order
 }
 
 void Simulation::invalidate_neighbors() {
@@ -127,6 +206,10 @@ void Simulation::advance() {
   for (Wall& w : walls) w.move(settings.time_step);         // prescribed / servo-set wall motion
   bool rebuild = neighbors.needs_rebuild(particles.position);
   for (const Wall& w : walls) rebuild = rebuild || w.travel_since_build > 0.5 * settings.skin;
+  if (sort_due(step + 1)) {                                 // spatial sorting on schedule
+    sort_particles();
+    rebuild = true;
+  }
   if (rebuild) rebuild_neighbors();                         // neighbour search
   compute_forces();                                         // F(t+dt): contacts, walls, applied loads
   time += settings.time_step;

@@ -16,6 +16,8 @@
 
 namespace grainlab {
 
+constexpr std::size_t kSortMinParticles = 4096;
+
 struct Settings {
   double time_step = 0.0;            // s
   double local_damping = 0.0;        // Cundall/PFC local damping coefficient alpha, [0, 1)
@@ -24,6 +26,10 @@ struct Settings {
   ContactLaw contact_law = ContactLaw::hertz_mindlin;
   WallConvention wall_convention = WallConvention::elastic_half_space;
   int threads = 0;                   // 0 = OpenMP default
+  // Spatial sorting (Morton order) of the particle arrays every this many steps, and at
+  // initialisation; 0 = never. Assemblies below kSortMinParticles are never sorted: they fit
+  // in cache, and array indices stay the input order.
+  std::uint64_t sort_every = 1000;
   // Optional cuboid periodic cell: contacts across its faces (minimum image), positions
   // wrapped into [lo, hi) every step. Walls and periodic axes should not be combined.
   std::optional<PeriodicBox> periodic;
@@ -59,6 +65,12 @@ class Simulation {
   // Forces at the current configuration (the first half of a step); exposed for measurements.
   void compute_forces();
 
+  // Reorders the particle arrays along a Morton curve (geometry/spatial_sort.hpp), carrying the
+  // tangential history and wall contacts over, and rebuilds the neighbour lists. Particle ids
+  // stay with their particles; array indices change. advance() calls it on schedule.
+  void sort_particles();
+  std::uint64_t sort_count = 0;
+
   // Forces a neighbour rebuild at the next step (e.g. after radii or positions were changed
   // from outside the step loop).
   void invalidate_neighbors();
@@ -78,6 +90,7 @@ class Simulation {
 
  private:
   void rebuild_neighbors();
+  bool sort_due(std::uint64_t step_index) const;
   void compute_pair_forces();
   void compute_wall_forces();
   void integrate();

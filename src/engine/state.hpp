@@ -46,6 +46,8 @@ struct Particles {
   void add(const Vec3& x, double r, const Vec3& v, const Vec3& w, std::uint16_t mat, double density,
            const Vec3& f_applied = {}, std::uint8_t blocked_dofs = 0);
   void resize(std::size_t n);
+  // Reorders every array: new entry k is old entry order[k].
+  void permute(const std::vector<std::uint32_t>& order);
 };
 
 }  // namespace grainlab

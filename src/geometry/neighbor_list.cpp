@@ -158,6 +158,10 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
     for (std::size_t s = 0; s < cross_second.size(); ++s) new_cross_slot[fill[cross_second[s]]++] = static_cast<std::uint32_t>(s);
   }
 
+  std::vector<std::uint32_t> new_first(new_partner.size());
+  for (std::size_t i = 0; i < n; ++i)
+    std::fill(new_first.begin() + new_row_start[i], new_first.begin() + new_row_start[i + 1], static_cast<std::uint32_t>(i));
+  first = std::move(new_first);
   row_start = std::move(new_row_start);
   partner = std::move(new_partner);
   shear_force = std::move(new_shear);

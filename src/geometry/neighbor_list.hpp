@@ -20,6 +20,8 @@ struct NeighborList {
   // Compressed rows: partners of i are partner[row_start[i] .. row_start[i+1]).
   std::vector<std::uint32_t> row_start;
   std::vector<std::uint32_t> partner;
+  // The first member of each pair (the row), aligned with `partner`.
+  std::vector<std::uint32_t> first;
   // Force accumulation in fixed blocks of consecutive particles (contact/pair_forces.cpp):
   // block b holds particles [b * block_size, (b + 1) * block_size). The block size depends on
   // the particle count only, never on the thread count.
