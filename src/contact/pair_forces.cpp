@@ -205,7 +205,7 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
 #pragma omp parallel
     {
       PairBatch batch;
-#pragma omp for schedule(dynamic, 1)
+#pragma omp for schedule(static)  // contiguous blocks per thread, as the particle loops (util/parallel.hpp)
       for (std::size_t blk = 0; blk < blocks; ++blk) block_pass(blk, batch);
     }
   } else {

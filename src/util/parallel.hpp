@@ -11,7 +11,10 @@ constexpr std::size_t kParallelThreshold = 2048;
 template <class Body>
 inline void for_each_index(std::size_t n, Body&& body) {
   if (n >= kParallelThreshold) {
-#pragma omp parallel for schedule(static, 256)
+    // Contiguous ranges, one per thread: each thread then works on the same particles in every
+    // loop of a step (and on the same force blocks, contact/pair_forces.cpp), so their data
+    // stays in its core's cache instead of moving between cores.
+#pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) body(i);
   } else {
     for (std::size_t i = 0; i < n; ++i) body(i);
