@@ -5,12 +5,16 @@
 # particle-step of the timed steps. LAMMPS's figure is its own "Loop time of X on P procs for
 # N steps with M atoms" of the timed run (between the TIMED_PHASE_START/END prints).
 #
+# Each of the six configurations runs REPEATS times, interleaved (so that a slow spell of a
+# shared machine hits all codes alike); the table gives the median, and the range.
+#
 # usage: scripts/bench-vs-lammps.sh            (from the repository root)
-#   env: STEPS (5000), WARMUP (1000), BUILD (build), PACKING_TXT, PACKING_DATA, LMP (lmp), MPIRUN (mpirun)
+#   env: STEPS (5000), WARMUP (1000), REPEATS (3), BUILD (build), PACKING_TXT, PACKING_DATA, LMP (lmp), MPIRUN (mpirun)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 STEPS=${STEPS:-5000}
 WARMUP=${WARMUP:-1000}
+REPEATS=${REPEATS:-3}
 BUILD=${BUILD:-build}
 PACKING_TXT=${PACKING_TXT:-bench/packing-33480.txt}
 PACKING_DATA=${PACKING_DATA:-bench/packing-33480.data}
@@ -43,21 +47,30 @@ lammps_us() {  # model ranks
   echo "$us"
 }
 
-declare -A R
-for p in 1 2; do
-  R[g$p]=$(grainlab_us $p)
-  R[gran$p]=$(lammps_us granular $p)
-  R[hh$p]=$(lammps_us hertzhist $p)
+declare -A ALL
+for r in $(seq "$REPEATS"); do
+  echo "=== repeat $r of $REPEATS" >&2
+  for p in 1 2; do
+    ALL[g$p]+=" $(grainlab_us $p)"
+    ALL[gran$p]+=" $(lammps_us granular $p)"
+    ALL[hh$p]+=" $(lammps_us hertzhist $p)"
+  done
+done
+declare -A R SPREAD
+for key in "${!ALL[@]}"; do
+  sorted=$(echo ${ALL[$key]} | tr ' ' '\n' | sort -g | tr '\n' ' ')
+  R[$key]=$(echo $sorted | awk '{n = NF; print (n % 2) ? $((n + 1) / 2) : ($(n / 2) + $(n / 2 + 1)) / 2}')
+  SPREAD[$key]=$(echo $sorted | awk '{print $1 "-" $NF}')
 done
 
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", a / b}'; }
 echo
-echo "Standard workload: 33,480 spheres, $WARMUP warmup + $STEPS timed steps; $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+echo "Standard workload: 33,480 spheres, $WARMUP warmup + $STEPS timed steps, median of $REPEATS interleaved runs (range in brackets); $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 echo
 echo "| code | 1 thread/rank (us/particle-step) | 2 threads/ranks (us/particle-step) |"
 echo "| --- | --- | --- |"
-echo "| grainlab (Hertz-Mindlin, local damping) | ${R[g1]} | ${R[g2]} |"
-echo "| LAMMPS pair_style granular (hertz/material + mindlin) | ${R[gran1]} | ${R[gran2]} |"
-echo "| LAMMPS pair_style gran/hertz/history | ${R[hh1]} | ${R[hh2]} |"
+echo "| grainlab (Hertz-Mindlin, local damping) | ${R[g1]} (${SPREAD[g1]}) | ${R[g2]} (${SPREAD[g2]}) |"
+echo "| LAMMPS pair_style granular (hertz/material + mindlin) | ${R[gran1]} (${SPREAD[gran1]}) | ${R[gran2]} (${SPREAD[gran2]}) |"
+echo "| LAMMPS pair_style gran/hertz/history | ${R[hh1]} (${SPREAD[hh1]}) | ${R[hh2]} (${SPREAD[hh2]}) |"
 echo "| speed-up vs granular (LAMMPS time / grainlab time) | $(ratio "${R[gran1]}" "${R[g1]}")x | $(ratio "${R[gran2]}" "${R[g2]}")x |"
 echo "| speed-up vs gran/hertz/history | $(ratio "${R[hh1]}" "${R[g1]}")x | $(ratio "${R[hh2]}" "${R[g2]}")x |"

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <fmt/format.h>
 #include <stdexcept>
 
@@ -129,9 +130,19 @@ void Simulation::sort_particles() {
     r_max = std::max(r_max, particles.radius[i]);
   }
   if (settings.periodic) lo = settings.periodic->lo, hi = settings.periodic->hi;
-  const std::vector<std::uint32_t> order = morton_order(particles.position, lo, hi, 2.0 * r_max);
-  std::vector<std::uint32_t> new_index(n);
-  for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
+  reorder_particles(morton_order(particles.position, lo, hi, 2.0 * r_max));
+  ++sort_count;
+}
+
+void Simulation::reorder_particles(const std::vector<std::uint32_t>& order) {
+  const std::size_t n = particles.size();
+  if (order.size() != n) throw std::invalid_argument("reorder_particles: the order must list every particle once");
+  std::vector<std::uint32_t> new_index(n, static_cast<std::uint32_t>(n));
+  for (std::size_t k = 0; k < n; ++k) {
+    if (order[k] >= n || new_index[order[k]] != n)
+      throw std::invalid_argument("reorder_particles: the order must list every particle once");
+    new_index[order[k]] = static_cast<std::uint32_t>(k);
+  }
 
   // Tangential history in the new numbering. A pair whose members change order stores the
   // force on its new second member: -F.
@@ -155,20 +166,34 @@ void Simulation::sort_particles() {
     neighbors.shear_force[h] = held[h].shear;
   }
   for (std::size_t i = 0; i < n; ++i) neighbors.row_start[i + 1] += neighbors.row_start[i];
-  // Wall candidates, renumbered and back in ascending particle order.
+  // Wall candidates and their contact records, renumbered and back in ascending particle order.
   for (Wall& w : walls) {
-    std::vector<std::pair<std::uint32_t, Vec3>> c(w.candidates.particle.size());
-    for (std::size_t q = 0; q < c.size(); ++q) c[q] = {new_index[w.candidates.particle[q]], w.candidates.shear_force[q]};
-    std::sort(c.begin(), c.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-    for (std::size_t q = 0; q < c.size(); ++q) w.candidates.particle[q] = c[q].first, w.candidates.shear_force[q] = c[q].second;
+    const std::size_t m = w.candidates.particle.size();
+    std::vector<std::uint32_t> by_new(m);
+    std::iota(by_new.begin(), by_new.end(), 0u);
+    std::sort(by_new.begin(), by_new.end(), [&](std::uint32_t x, std::uint32_t y) {
+      return new_index[w.candidates.particle[x]] < new_index[w.candidates.particle[y]];
+    });
+    for (std::uint32_t& q : w.candidates.particle) q = new_index[q];
+    permute_array(w.candidates.particle, by_new);
+    permute_array(w.candidates.shear_force, by_new);
+    if (w.contact_force.size() == m) {
+      permute_array(w.contact_force, by_new);
+      permute_array(w.contact_normal_force, by_new);
+      permute_array(w.contact_overlap, by_new);
+      permute_array(w.contact_stiffness, by_new);
+    }
   }
   particles.permute(order);
   if (acceleration_.size() == n) {
     permute_array(acceleration_, order);
     permute_array(angular_acceleration_, order);
   }
-  ++sort_count;
-  invalidate_neighbors();  // the next step (or initialize) rebuilds the lists around the new order
+  // The pair list around the new order (the wall lists keep their particles, renumbered).
+  if (settings.periodic)
+    for (Vec3& x : particles.position) x = settings.periodic->wrap(x);
+  neighbors.build(particles.position, particles.radius, settings.skin, settings.periodic);
+  pair_results_valid_ = false;
 }
 
 void Simulation::invalidate_neighbors() {
@@ -206,10 +231,7 @@ void Simulation::advance() {
   for (Wall& w : walls) w.move(settings.time_step);         // prescribed / servo-set wall motion
   bool rebuild = neighbors.needs_rebuild(particles.position);
   for (const Wall& w : walls) rebuild = rebuild || w.travel_since_build > 0.5 * settings.skin;
-  if (sort_due(step + 1)) {                                 // spatial sorting on schedule
-    sort_particles();
-    rebuild = true;
-  }
+  if (sort_due(step + 1)) sort_particles();                // spatial sorting on schedule
   if (rebuild) rebuild_neighbors();                         // neighbour search
   compute_forces();                                         // F(t+dt): contacts, walls, applied loads
   time += settings.time_step;

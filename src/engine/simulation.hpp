@@ -66,9 +66,11 @@ class Simulation {
   void compute_forces();
 
   // Reorders the particle arrays along a Morton curve (geometry/spatial_sort.hpp), carrying the
-  // tangential history and wall contacts over, and rebuilds the neighbour lists. Particle ids
-  // stay with their particles; array indices change. advance() calls it on schedule.
+  // tangential history and the wall contacts over, and rebuilds the pair list. Particle ids stay
+  // with their particles; array indices change. advance() calls it on schedule; between steps.
   void sort_particles();
+  // The same for any order: new index k holds old particle order[k].
+  void reorder_particles(const std::vector<std::uint32_t>& order);
   std::uint64_t sort_count = 0;
 
   // Forces a neighbour rebuild at the next step (e.g. after radii or positions were changed

@@ -1,10 +1,18 @@
 // The thread count never changes the result: a periodic, frictional, damped assembly of a few
 // thousand spheres (above the parallel threshold, so every parallel loop really runs on two
-// threads) gives bit-identical positions, velocities, forces and torques with 1 and 2 OpenMP
-// threads, over a run with many neighbour rebuilds.
+// threads, and above the spatial-sorting threshold) gives bit-identical positions, velocities,
+// forces, torques and contact forces with 1 and 2 OpenMP threads, over a run with many
+// neighbour rebuilds and spatial re-sorts.
+//
+// Spatial sorting itself changes only the summation order: the same run without sorting
+// follows the same trajectory to round-off, particle by particle (by id) and contact by contact,
+// which checks that the tangential history survives the renumbering.
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <map>
+#include <numeric>
 #include <random>
 
 #include "support/models.hpp"
@@ -38,13 +46,15 @@ Simulation periodic_assembly() {
   PeriodicBox box;
   box.hi = {kEdge, kEdge, kEdge};
   sim.settings.periodic = box;
+  sim.settings.sort_every = 50;
   return sim;
 }
 
-Simulation run_with_threads(int threads, int steps) {
+Simulation run_with_threads(int threads, int steps, std::uint64_t sort_every = 50) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(threads);
   Simulation sim = periodic_assembly();
+  sim.settings.sort_every = sort_every;
   sim.initialize();
   for (int s = 0; s < steps; ++s) sim.advance();
   omp_set_num_threads(saved);
@@ -57,10 +67,17 @@ TEST(ThreadDeterminism, OneAndTwoThreadsAreBitIdentical) {
   const int steps = 400;
   const Simulation one = run_with_threads(1, steps);
   const Simulation two = run_with_threads(2, steps);
-  std::printf("  %zu particles (parallel threshold %zu), %zu contacts, %zu listed pairs, %llu neighbour builds\n",
+  std::printf("  %zu particles (parallel threshold %zu), %zu contacts, %zu listed pairs (%zu across the %zu force "
+              "blocks), %llu neighbour builds, %llu spatial sorts\n",
               two.particles.size(), kParallelThreshold, two.contact_count(), two.neighbors.pair_count(),
-              static_cast<unsigned long long>(two.neighbors.build_count));
+              two.neighbors.cross_pair_count(), two.neighbors.block_count(),
+              static_cast<unsigned long long>(two.neighbors.build_count), static_cast<unsigned long long>(two.sort_count));
   ASSERT_GE(two.particles.size(), 2 * kParallelThreshold);
+  ASSERT_GE(two.particles.size(), kSortMinParticles);
+  EXPECT_GE(two.sort_count, 8u);
+  EXPECT_EQ(one.sort_count, two.sort_count);
+  EXPECT_GT(two.neighbors.block_count(), 2u);
+  EXPECT_GT(two.neighbors.cross_pair_count(), 100u);
   EXPECT_GT(two.neighbors.pair_count(), kParallelThreshold);
   EXPECT_GT(two.contact_count(), 1000u);
   EXPECT_GT(two.neighbors.build_count, 5u);
@@ -74,6 +91,90 @@ TEST(ThreadDeterminism, OneAndTwoThreadsAreBitIdentical) {
     ASSERT_EQ(one.particles.force[i], two.particles.force[i]) << "particle " << i;
     ASSERT_EQ(one.particles.torque[i], two.particles.torque[i]) << "particle " << i;
   }
-  for (std::size_t k = 0; k < one.neighbors.pair_count(); ++k)
+  const PairContactResults& c1 = one.pair_results();
+  const PairContactResults& c2 = two.pair_results();
+  for (std::size_t k = 0; k < one.neighbors.pair_count(); ++k) {
     ASSERT_EQ(one.neighbors.shear_force[k], two.neighbors.shear_force[k]) << "pair " << k;
+    ASSERT_EQ(c1.touching[k], c2.touching[k]) << "pair " << k;
+    ASSERT_EQ(c1.force_on_j[k], c2.force_on_j[k]) << "pair " << k;
+    ASSERT_EQ(c1.torque_i[k], c2.torque_i[k]) << "pair " << k;
+    ASSERT_EQ(c1.torque_j[k], c2.torque_j[k]) << "pair " << k;
+  }
+}
+
+// Particle by particle (by id): positions to round-off of the cell edge, forces and spins to
+// round-off of their largest values; contact by contact (by id pair): the tangential forces,
+// which a lost or mis-signed history after a renumbering would change by their own size.
+void expect_same_trajectory(const Simulation& a, const Simulation& b, const char* what) {
+  const std::size_t n = a.particles.size();
+  ASSERT_EQ(b.particles.size(), n);
+  std::vector<std::size_t> in_a(n, n), in_b(n, n);
+  for (std::size_t k = 0; k < n; ++k) in_a[a.particles.id[k]] = k, in_b[b.particles.id[k]] = k;
+  double dx = 0.0, df = 0.0, dw = 0.0, max_force = 0.0, max_spin = 0.0;
+  for (std::size_t id = 0; id < n; ++id) {
+    ASSERT_LT(in_a[id], n);
+    ASSERT_LT(in_b[id], n);
+    const std::size_t ka = in_a[id], kb = in_b[id];
+    dx = std::max(dx, norm(a.particles.position[ka] - b.particles.position[kb]));
+    df = std::max(df, norm(a.particles.force[ka] - b.particles.force[kb]));
+    dw = std::max(dw, norm(a.particles.angular_velocity[ka] - b.particles.angular_velocity[kb]));
+    max_force = std::max(max_force, norm(b.particles.force[kb]));
+    max_spin = std::max(max_spin, norm(b.particles.angular_velocity[kb]));
+  }
+  auto tangential_by_ids = [](const Simulation& sim) {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, Vec3> out;
+    const PairContactResults& c = sim.pair_results();
+    for (std::size_t i = 0; i < sim.particles.size(); ++i)
+      for (std::uint32_t k = sim.neighbors.row_start[i]; k < sim.neighbors.row_start[i + 1]; ++k) {
+        if (!c.touching[k]) continue;
+        std::uint32_t p = sim.particles.id[i], q = sim.particles.id[sim.neighbors.partner[k]];
+        Vec3 shear = sim.neighbors.shear_force[k];  // on the second member
+        if (p > q) std::swap(p, q), shear = -shear;
+        out[{p, q}] = shear;
+      }
+    return out;
+  };
+  const auto ta = tangential_by_ids(a), tb = tangential_by_ids(b);
+  ASSERT_EQ(ta.size(), tb.size());
+  double dft = 0.0, max_tangential = 0.0;
+  for (const auto& [key, shear] : tb) {
+    ASSERT_TRUE(ta.count(key)) << key.first << "-" << key.second;
+    dft = std::max(dft, norm(ta.at(key) - shear));
+    max_tangential = std::max(max_tangential, norm(shear));
+  }
+  std::printf("  %s: max |dx| = %.2e m (cell %.1e m), max |dF| = %.2e of %.2e N, max |dw| = %.2e of %.2e rad/s, "
+              "max |dF_t| = %.2e of %.2e N over %zu contacts\n",
+              what, dx, kEdge, df, max_force, dw, max_spin, dft, max_tangential, tb.size());
+  ASSERT_GT(max_tangential, 0.0);
+  EXPECT_LT(dx, 1e-12 * kEdge);
+  EXPECT_LT(df, 1e-9 * max_force);
+  EXPECT_LT(dw, 1e-9 * max_spin);
+  EXPECT_LT(dft, 1e-9 * max_tangential);
+}
+
+TEST(SpatialSort, SortedAndUnsortedRunsFollowTheSameTrajectory) {
+  const Simulation sorted = run_with_threads(2, 400, 37);
+  const Simulation unsorted = run_with_threads(2, 400, 0);
+  EXPECT_GE(sorted.sort_count, 10u);
+  EXPECT_EQ(unsorted.sort_count, 0u);
+  std::size_t moved = 0;
+  for (std::size_t k = 0; k < sorted.particles.size(); ++k) moved += sorted.particles.id[k] != k;
+  EXPECT_GT(moved, sorted.particles.size() / 2);  // the Morton order is far from the input order
+  expect_same_trajectory(sorted, unsorted, "sorted every 37 steps vs never");
+}
+
+TEST(SpatialSort, ARandomRenumberingMidRunCarriesTheHistoryOver) {
+  // Half of the pairs swap members under a random permutation: their stored tangential force
+  // (on the second member) must change sign.
+  Simulation renumbered = periodic_assembly();
+  renumbered.settings.sort_every = 0;
+  renumbered.initialize();
+  for (int s = 0; s < 200; ++s) renumbered.advance();
+  std::vector<std::uint32_t> order(renumbered.particles.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::shuffle(order.begin(), order.end(), std::mt19937(11));
+  renumbered.reorder_particles(order);
+  for (int s = 0; s < 200; ++s) renumbered.advance();
+  const Simulation reference = run_with_threads(omp_get_max_threads(), 400, 0);
+  expect_same_trajectory(renumbered, reference, "random renumbering at step 200 vs none");
 }
