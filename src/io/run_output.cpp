@@ -1,5 +1,8 @@
 #include "io/run_output.hpp"
 
+#include <algorithm>
+#include <numeric>
+
 #include <omp.h>
 
 #include <cerrno>
@@ -83,13 +86,18 @@ void SceneOutput::write(const Simulation& sim) {
     row += fmt::format(",{:.10e},{:.10e},{:.10e},{}", w.force.x, w.force.y, w.force.z, w.contact_count);
   series_->row(row);
   const Particles& p = sim.particles;
-  if (particles_)
-    for (std::size_t i = 0; i < p.size(); ++i)
+  if (particles_) {
+    // Rows in id order (the arrays may be spatially sorted, Settings::sort_every).
+    std::vector<std::size_t> by_id(p.size());
+    std::iota(by_id.begin(), by_id.end(), std::size_t{0});
+    std::stable_sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
+    for (const std::size_t i : by_id)
       particles_->row(fmt::format("{},{:.10e},{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}",
                                   sim.step, sim.time, p.id[i], sim.materials[p.material[i]].name, p.radius[i], p.position[i].x,
                                   p.position[i].y, p.position[i].z, p.velocity[i].x, p.velocity[i].y, p.velocity[i].z,
                                   p.angular_velocity[i].x, p.angular_velocity[i].y, p.angular_velocity[i].z,
                                   p.force[i].x, p.force[i].y, p.force[i].z));
+  }
   if (contacts_) {
     const NeighborList& nl = sim.neighbors;
     for (std::size_t i = 0; i < p.size(); ++i)

@@ -51,6 +51,9 @@ void read_simulation_settings(TableReader& t, Settings& s) {
   if (t.has("skin")) t.require_non_negative("skin", s.skin);
   s.threads = static_cast<int>(t.integer("threads", 0));
   if (s.threads < 0) t.fail("threads", "must be >= 0 (0 = all cores)");
+  const std::int64_t sort_every = t.integer("sort_every", static_cast<std::int64_t>(s.sort_every));
+  if (sort_every < 0) t.fail("sort_every", "must be >= 0 (0 = never sort)");
+  s.sort_every = static_cast<std::uint64_t>(sort_every);
 }
 
 namespace {
