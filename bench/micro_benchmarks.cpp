@@ -60,6 +60,18 @@ void BM_NeighborBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_NeighborBuild)->Unit(benchmark::kMillisecond);
 
+// Spatial sort (Morton order, history and pair list carried over, pair list rebuilt), on a copy
+// of the workload; LAMMPS-style every 1000 steps, so its cost per step is this / 1000.
+void BM_SpatialSort(benchmark::State& state) {
+  Simulation sim = workload();
+  for (auto _ : state) {
+    sim.sort_particles();
+    benchmark::DoNotOptimize(sim.particles.position.data());
+  }
+  set_counters(state, sim);
+}
+BENCHMARK(BM_SpatialSort)->Unit(benchmark::kMillisecond);
+
 // Leapfrog with local damping and periodic wrap; a copy of the particles, so that the
 // workload itself does not drift.
 void BM_Integrator(benchmark::State& state) {

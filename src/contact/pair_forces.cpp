@@ -77,6 +77,7 @@ inline Vec3 branch_vector(const ParticleView& p, std::size_t i, std::uint32_t j,
 // what breaks the long dependency chain of one Hertz–Mindlin contact (three square roots, two
 // divisions).
 constexpr int kBatch = 64;
+constexpr std::uint32_t kPrefetchDistance = 16;  // pairs
 struct alignas(64) PairBatch {
   double branch_x[kBatch], branch_y[kBatch], branch_z[kBatch];  // l = x_j - x_i (minimum image)
   double dv_x[kBatch], dv_y[kBatch], dv_z[kBatch];              // v_j - v_i
@@ -147,19 +148,32 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
   const std::size_t block = list.block_size;
   const ContactProperties uniform = table.pair.empty() ? ContactProperties{} : table.pair.front();
 
-  auto block_pass = [&](std::size_t blk, PairBatch& b) {
+  const std::uint32_t* __restrict block_first_cross = list.block_first_cross.data();
+  const ContactPropertyTable* properties = &table;
+  // Everything captured by value: the pointers then stay in registers (a capture by reference
+  // is reloaded from the closure after every store).
+  auto block_pass = [=](std::size_t blk, PairBatch& b) {
     const std::size_t lo = blk * block, hi = std::min(n, lo + block);
     std::fill(force + lo, force + hi, Vec3{});
     std::fill(torque + lo, torque + hi, Vec3{});
-    std::uint32_t slot = list.block_first_cross[blk];
-    std::fill(deferred_force + slot, deferred_force + list.block_first_cross[blk + 1], Vec3{});
-    std::fill(deferred_torque + slot, deferred_torque + list.block_first_cross[blk + 1], Vec3{});
+    std::uint32_t slot = block_first_cross[blk];
+    std::fill(deferred_force + slot, deferred_force + block_first_cross[blk + 1], Vec3{});
+    std::fill(deferred_torque + slot, deferred_torque + block_first_cross[blk + 1], Vec3{});
     const std::uint32_t k_end = row_start[hi];
     for (std::uint32_t k0 = row_start[lo]; k0 < k_end; k0 += kBatch) {
       const int count = static_cast<int>(std::min<std::uint32_t>(kBatch, k_end - k0));
       // 1. Gather.
       for (int m = 0; m < count; ++m) {
         const std::uint32_t k = k0 + m;
+        // The partners' data is an indexed access the hardware prefetcher cannot foresee: ask
+        // for it a few pairs ahead.
+        if (k + kPrefetchDistance < k_end) {
+          const std::uint32_t ahead = partner[k + kPrefetchDistance];
+          __builtin_prefetch(&p.position[ahead]);
+          __builtin_prefetch(&p.velocity[ahead]);
+          __builtin_prefetch(&p.spin[ahead]);
+          __builtin_prefetch(&p.radius[ahead]);
+        }
         const std::uint32_t i = pair_first[k], j = partner[k];
         const Vec3 l = branch_vector<Periodic>(p, i, j, box);
         b.branch_x[m] = l.x, b.branch_y[m] = l.y, b.branch_z[m] = l.z;
@@ -173,7 +187,7 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
         const Vec3 s = shear[k];
         b.shear_x[m] = s.x, b.shear_y[m] = s.y, b.shear_z[m] = s.z;
         if constexpr (!Uniform) {
-          const ContactProperties& props = table(p.material[i], p.material[j]);
+          const ContactProperties& props = (*properties)(p.material[i], p.material[j]);
           b.youngs[m] = props.effective_youngs, b.shear_modulus[m] = props.effective_shear;
           b.friction[m] = props.friction, b.beta[m] = props.damping_beta;
           b.kn[m] = props.normal_stiffness, b.kt[m] = props.tangential_stiffness;
@@ -213,15 +227,18 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
     for (std::size_t blk = 0; blk < blocks; ++blk) block_pass(blk, batch);
   }
 
-  // Cross pairs last, in ascending first member.
-  if (list.cross_pair_count() == 0) return;
+  // Cross pairs last, in ascending first member; then the applied load.
   const std::uint32_t* __restrict cross_start = list.cross_start.data();
   const std::uint32_t* __restrict cross_slot = list.cross_slot.data();
+  const Vec3* __restrict applied = particles.applied_force.data();
   for_each_index(n, [=](std::size_t q) {
+    Vec3 f = force[q], t = torque[q];
     for (std::uint32_t c = cross_start[q]; c < cross_start[q + 1]; ++c) {
-      force[q] += deferred_force[cross_slot[c]];
-      torque[q] += deferred_torque[cross_slot[c]];
+      f += deferred_force[cross_slot[c]];
+      t += deferred_torque[cross_slot[c]];
     }
+    force[q] = f + applied[q];
+    torque[q] = t;
   });
 }
 

@@ -32,7 +32,8 @@ struct CrossPairForces {
 };
 
 // Evaluates every listed pair (overlap, Hertz–Mindlin or linear force, tangential history
-// update) and sets particles.force / torque to the sums of the contact forces and torques.
+// update) and sets particles.force / torque to the sums of the contact forces and torques,
+// plus the applied force (particles.applied_force; added last, in the same pass).
 // `shear_dt` is the time over which the current velocities acted (the step size; 0 at
 // initialisation, when nothing has moved yet).
 //

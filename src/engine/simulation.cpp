@@ -213,9 +213,8 @@ void Simulation::compute_wall_forces() {
 }
 
 void Simulation::compute_forces() {
-  compute_pair_forces();
+  compute_pair_forces();  // contacts between particles, then the applied loads
   compute_wall_forces();
-  for_each_index(particles.size(), [&](std::size_t i) { particles.force[i] += particles.applied_force[i]; });
 }
 
 void Simulation::integrate() {

@@ -1,6 +1,6 @@
 #pragma once
 // The DEM model and its step loop (physics.md §10):
-//   neighbour search -> contact forces -> wall forces -> applied loads -> integration with
+//   neighbour search -> contact forces and applied loads -> wall forces -> integration with
 //   local damping -> wall motion.
 // Boundary control (servo walls, stress paths) acts between steps by setting wall velocities.
 #include <cstdint>
