@@ -217,18 +217,20 @@ void Simulation::compute_forces() {
   compute_wall_forces();
 }
 
-void Simulation::integrate() {
-  integrate_leapfrog(particles, settings.time_step, settings.local_damping, settings.gravity,
-                     settings.periodic ? &*settings.periodic : nullptr);
+bool Simulation::integrate() {
+  // The displacement check of the Verlet list (some particle moved
+  // more than skin/2 since the last build) in the same pass.
+  return integrate_leapfrog(particles, settings.time_step, settings.local_damping, settings.gravity,
+                            settings.periodic ? &*settings.periodic : nullptr, neighbors.position_at_build,
+                            0.5 * settings.skin);
 }
 
 // One step, t -> t + dt. On entry the forces F(t) of the configuration x(t) are known (from
 // initialize() or the previous step); velocities are v(t - dt/2).
 void Simulation::advance() {
   if (!initialized_) throw std::logic_error("Simulation::advance before initialize");
-  integrate();                                              // v(t+dt/2), x(t+dt)
+  bool rebuild = integrate();                               // v(t+dt/2), x(t+dt); moved beyond skin/2?
   for (Wall& w : walls) w.move(settings.time_step);         // prescribed / servo-set wall motion
-  bool rebuild = neighbors.needs_rebuild(particles.position);
   for (const Wall& w : walls) rebuild = rebuild || w.travel_since_build > 0.5 * settings.skin;
   if (sort_due(step + 1)) sort_particles();                // spatial sorting on schedule
   if (rebuild) rebuild_neighbors();                         // neighbour search

@@ -95,7 +95,7 @@ class Simulation {
   bool sort_due(std::uint64_t step_index) const;
   void compute_pair_forces();
   void compute_wall_forces();
-  void integrate();
+  bool integrate();  // true when the neighbour list must be rebuilt
   bool initialized_ = false;
 
   CrossPairForces cross_pair_forces_;

@@ -84,56 +84,80 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
       if (wraps[k]) return (c + cells[k]) % cells[k];
       return (c < 0 || c >= cells[k]) ? -1 : c;
     };
-    std::vector<std::uint32_t> row;
-    std::vector<std::size_t> near_cells;
-    near_cells.reserve(27);
-    for (std::size_t i = 0; i < n; ++i) {
-      row.clear();
-      const Vec3& xi = position[i];
-      const int ci[3] = {cell_coord(xi, 0), cell_coord(xi, 1), cell_coord(xi, 2)};
-      near_cells.clear();
-      for (int dz = -1; dz <= 1; ++dz) {
-        const int cz = neighbor_coord(ci[2] + dz, 2);
-        if (cz < 0) continue;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const int cy = neighbor_coord(ci[1] + dy, 1);
-          if (cy < 0) continue;
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int cx = neighbor_coord(ci[0] + dx, 0);
-            if (cx < 0) continue;
-            near_cells.push_back((static_cast<std::size_t>(cz) * cells[1] + cy) * cells[0] + cx);
+    // Rows of fixed chunks of particles, found in parallel and joined in chunk order: the list
+    // is the same for any thread count.
+    bool repeated_cells = false;
+    for (int k = 0; k < 3; ++k) repeated_cells = repeated_cells || (wraps[k] && cells[k] < 3);
+    constexpr std::size_t kChunk = 1024;
+    const std::size_t chunks = (n + kChunk - 1) / kChunk;
+    std::vector<std::vector<std::uint32_t>> chunk_partner(chunks);
+    std::vector<std::uint32_t> row_length(n, 0);
+    auto find_rows = [&](std::size_t chunk) {
+      std::vector<std::uint32_t> row;
+      std::vector<std::size_t> near_cells;
+      near_cells.reserve(27);
+      std::vector<std::uint32_t>& out = chunk_partner[chunk];
+      for (std::size_t i = chunk * kChunk; i < std::min(n, (chunk + 1) * kChunk); ++i) {
+        row.clear();
+        const Vec3& xi = position[i];
+        const int ci[3] = {cell_coord(xi, 0), cell_coord(xi, 1), cell_coord(xi, 2)};
+        near_cells.clear();
+        for (int dz = -1; dz <= 1; ++dz) {
+          const int cz = neighbor_coord(ci[2] + dz, 2);
+          if (cz < 0) continue;
+          for (int dy = -1; dy <= 1; ++dy) {
+            const int cy = neighbor_coord(ci[1] + dy, 1);
+            if (cy < 0) continue;
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int cx = neighbor_coord(ci[0] + dx, 0);
+              if (cx < 0) continue;
+              near_cells.push_back((static_cast<std::size_t>(cz) * cells[1] + cy) * cells[0] + cx);
+            }
           }
         }
-      }
-      // Fewer than 3 cells along a periodic axis: the same cell is reached twice.
-      std::sort(near_cells.begin(), near_cells.end());
-      near_cells.erase(std::unique(near_cells.begin(), near_cells.end()), near_cells.end());
-      for (const std::size_t c : near_cells) {
-        for (std::uint32_t s = cell_start[c]; s < cell_start[c + 1]; ++s) {
-          const std::uint32_t j = cell_particles[s];
-          if (j <= i) continue;
-          const double cutoff = radius[i] + radius[j] + skin;
-          const Vec3 d = box ? box->minimum_image(position[j] - xi) : position[j] - xi;
-          if (norm2(d) < cutoff * cutoff) row.push_back(j);
+        // Fewer than 3 cells along a periodic axis: the same cell is reached twice.
+        if (repeated_cells) {
+          std::sort(near_cells.begin(), near_cells.end());
+          near_cells.erase(std::unique(near_cells.begin(), near_cells.end()), near_cells.end());
         }
+        for (const std::size_t c : near_cells) {
+          for (std::uint32_t s = cell_start[c]; s < cell_start[c + 1]; ++s) {
+            const std::uint32_t j = cell_particles[s];
+            if (j <= i) continue;
+            const double cutoff = radius[i] + radius[j] + skin;
+            const Vec3 d = box ? box->minimum_image(position[j] - xi) : position[j] - xi;
+            if (norm2(d) < cutoff * cutoff) row.push_back(j);
+          }
+        }
+        std::sort(row.begin(), row.end());
+        out.insert(out.end(), row.begin(), row.end());
+        row_length[i] = static_cast<std::uint32_t>(row.size());
       }
-      std::sort(row.begin(), row.end());
-      new_partner.insert(new_partner.end(), row.begin(), row.end());
-      new_row_start[i + 1] = static_cast<std::uint32_t>(new_partner.size());
+    };
+    if (n >= kParallelThreshold) {
+#pragma omp parallel for schedule(dynamic, 1)
+      for (std::size_t chunk = 0; chunk < chunks; ++chunk) find_rows(chunk);
+    } else {
+      for (std::size_t chunk = 0; chunk < chunks; ++chunk) find_rows(chunk);
     }
+    for (std::size_t i = 0; i < n; ++i) new_row_start[i + 1] = new_row_start[i] + row_length[i];
+    new_partner.resize(new_row_start[n]);
+    for (std::size_t chunk = 0; chunk < chunks; ++chunk)
+      std::copy(chunk_partner[chunk].begin(), chunk_partner[chunk].end(),
+                new_partner.begin() + new_row_start[chunk * kChunk]);
   }
 
   // Carry the tangential history over: merge each old row with the new row (both sorted).
   std::vector<Vec3> new_shear(new_partner.size());
   if (!partner.empty() && row_start.size() == n + 1) {
-    for (std::size_t i = 0; i < n; ++i) {
+    for_each_index(n, [&](std::size_t i) {
       std::uint32_t a = row_start[i];
       const std::uint32_t a_end = row_start[i + 1];
       for (std::uint32_t b = new_row_start[i]; b < new_row_start[i + 1] && a < a_end; ++b) {
         while (a < a_end && partner[a] < new_partner[b]) ++a;
         if (a < a_end && partner[a] == new_partner[b]) new_shear[b] = shear_force[a];
       }
-    }
+    });
   }
 
   // Cross pairs of the fixed accumulation blocks and their reverse index (counting sort by the
@@ -176,26 +200,6 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
 std::uint32_t force_block_size(std::size_t particle_count) {
   const std::size_t sixteenth = (particle_count + 15) / 16;
   return static_cast<std::uint32_t>(std::clamp<std::size_t>((sixteenth + 63) / 64 * 64, 512, 4096));
-}
-
-bool NeighborList::needs_rebuild(const std::vector<Vec3>& position) const {
-  if (position_at_build.size() != position.size()) return true;
-  const double limit2 = 0.25 * skin * skin;  // (skin/2)^2
-  const std::size_t n = position.size();
-  const PeriodicBox* box = periodic_box ? &*periodic_box : nullptr;
-  auto moved = [&](std::size_t i) {
-    const Vec3 d = position[i] - position_at_build[i];
-    return norm2(box ? box->minimum_image(d) : d) > limit2;
-  };
-  bool any = false;
-  if (n >= kParallelThreshold) {
-    // A logical OR over particles: the answer does not depend on the thread count.
-#pragma omp parallel for schedule(static) reduction(|| : any)
-    for (std::size_t i = 0; i < n; ++i) any = any || moved(i);
-    return any;
-  }
-  for (std::size_t i = 0; i < n && !any; ++i) any = moved(i);
-  return any;
 }
 
 void WallNeighborList::assign(std::vector<std::uint32_t>&& new_particles) {

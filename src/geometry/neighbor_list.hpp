@@ -55,8 +55,6 @@ struct NeighborList {
   // Needs every cutoff R_i + R_j + skin below half the cell edge along periodic axes.
   void build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance,
              const std::optional<PeriodicBox>& box);
-  // True when some particle has moved more than skin/2 since the last build.
-  bool needs_rebuild(const std::vector<Vec3>& position) const;
 };
 
 // Particles per accumulation block: about a sixteenth of the assembly (enough blocks to share

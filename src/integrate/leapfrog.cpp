@@ -28,7 +28,12 @@ void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravi
   integrate_leapfrog(p, dt, alpha, gravity, nullptr);
 }
 
-void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const PeriodicBox* box) {
+namespace {
+// The update of every particle; with Check, also whether some particle now lies more than
+// sqrt(limit2) from `reference` (an OR over particles: the same answer for any thread count).
+template <bool Check>
+bool leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const PeriodicBox* box, const Vec3* reference,
+              double limit2) {
   const std::size_t n = p.size();
   // Raw pointers captured by value: the loop body then keeps them in registers instead of
   // reloading every std::vector's data pointer after each store.
@@ -43,7 +48,7 @@ void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravi
   const Vec3 g = gravity;
   const bool wrap = box != nullptr;
   const PeriodicBox cell = box ? *box : PeriodicBox{};
-  for_each_index(n, [=](std::size_t i) {
+  auto update = [=](std::size_t i) {
     const double inv_mass = 1.0 / mass[i];
     const double inv_inertia = 1.0 / inertia[i];
     const std::uint8_t blocked = blocked_dofs[i];
@@ -67,7 +72,35 @@ void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravi
     spin[i] = w;
     const Vec3 x = position[i] + dt * v;
     position[i] = wrap ? cell.wrap(x) : x;
-  });
+    if constexpr (Check) {
+      const Vec3 d = position[i] - reference[i];
+      return norm2(wrap ? cell.minimum_image(d) : d) > limit2;
+    }
+    return false;
+  };
+  bool moved = false;
+  if (n >= kParallelThreshold) {
+    // Contiguous ranges, as for_each_index (util/parallel.hpp).
+#pragma omp parallel for schedule(static) reduction(|| : moved)
+    for (std::size_t i = 0; i < n; ++i) moved = update(i) || moved;
+  } else {
+    for (std::size_t i = 0; i < n; ++i) moved = update(i) || moved;
+  }
+  return moved;
+}
+}  // namespace
+
+void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const PeriodicBox* box) {
+  leapfrog<false>(p, dt, alpha, gravity, box, nullptr, 0.0);
+}
+
+bool integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const PeriodicBox* box,
+                        const std::vector<Vec3>& reference, double max_displacement) {
+  if (reference.size() != p.size()) {
+    leapfrog<false>(p, dt, alpha, gravity, box, nullptr, 0.0);
+    return true;
+  }
+  return leapfrog<true>(p, dt, alpha, gravity, box, reference.data(), max_displacement * max_displacement);
 }
 
 }  // namespace grainlab

@@ -1,4 +1,6 @@
 #pragma once
+#include <vector>
+
 #include "engine/state.hpp"
 #include "geometry/periodic_box.hpp"
 
@@ -12,5 +14,10 @@ void integrate_leapfrog(Particles& particles, double dt, double local_damping, c
 // Same, then wraps the new positions into the periodic cell `box` (when not null).
 void integrate_leapfrog(Particles& particles, double dt, double local_damping, const Vec3& gravity,
                         const PeriodicBox* box);
+// Same, and returns whether some particle now lies more than `max_displacement` from its
+// `reference` position (minimum image in `box`; true if the sizes differ): the Verlet list's
+// rebuild check (some particle moved more than skin/2 since the build) done in the same pass over the positions.
+bool integrate_leapfrog(Particles& particles, double dt, double local_damping, const Vec3& gravity,
+                        const PeriodicBox* box, const std::vector<Vec3>& reference, double max_displacement);
 
 }  // namespace grainlab
