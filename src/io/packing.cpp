@@ -1,5 +1,7 @@
 #include "io/packing.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include <charconv>
@@ -111,7 +113,11 @@ SpherePacking read_lammps_data(const std::string& file) {
   check_box(p.box, file, header_end);
 
   std::set<long long> seen;
-  p.id.reserve(atoms); p.type.reserve(atoms); p.position.reserve(atoms); p.radius.reserve(atoms); p.density.reserve(atoms);
+  // The header's count is not trusted for the allocation (a damaged header could ask for
+  // terabytes; found by fuzz/fuzz_packing.cpp): reserve at most a million, grow beyond.
+  const std::size_t expected = static_cast<std::size_t>(std::min<long long>(atoms, 1LL << 20));
+  p.id.reserve(expected); p.type.reserve(expected); p.position.reserve(expected); p.radius.reserve(expected);
+  p.density.reserve(expected);
   while (static_cast<long long>(p.size()) < atoms && std::getline(in, line)) {
     ++line_no;
     const auto t = tokens(line);

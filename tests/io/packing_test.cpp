@@ -108,6 +108,9 @@ TEST(Packing, MalformedLammpsDataIsRejectedWithLineAndReason) {
       {head + ok + "2 1 2e-4 2650 1e-4 abc 1e-4\n", ":12: y: not a finite number 'abc'"},
       {head + ok + "2 1 2e-4 2650 1e-4 1e-4 5e-3\n", ":12: z = 0.005 lies outside the box"},
       {head + ok, ":11: Atoms section ends after 1 of 2 atoms"},
+      // A damaged count is an error, not an allocation of terabytes (found by the fuzzer).
+      {"t\n\n45300000000 atoms\n1 atom types\n0 1e-3 xlo xhi\n0 1e-3 ylo yhi\n0 1e-3 zlo zhi\n\nAtoms\n\n" + ok,
+       ":11: Atoms section ends after 1 of 45300000000 atoms"},
       {head + ok + ok.substr(0, 0) + "2 1 2e-4 0 1e-4 1e-4 1e-4\n", ":12: density must be > 0"},
       {"t\n\n2 atoms\n0 1e-3 xlo xhi\n0 1e-3 ylo yhi\n\nAtoms\n\n" + ok, ":7: header has no 'zlo zhi' line"},
       {"t\n\n2 atoms\n1 atom types\n1e-3 0 xlo xhi\n0 1e-3 ylo yhi\n0 1e-3 zlo zhi\nAtoms\n\n" + ok + ok,
