@@ -12,7 +12,6 @@
 #include "contact/pair_forces.hpp"
 #include "geometry/spatial_sort.hpp"
 #include "integrate/leapfrog.hpp"
-#include "util/parallel.hpp"
 #include "walls/wall_forces.hpp"
 
 namespace grainlab {
@@ -120,16 +119,14 @@ void Simulation::sort_particles() {
   const std::size_t n = particles.size();
   if (n == 0) return;
   // Bins of one largest diameter over the periodic cell or the bounding box.
+  const double r_max = *std::max_element(particles.radius.begin(), particles.radius.end());
   Vec3 lo = particles.position[0], hi = lo;
-  double r_max = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], particles.position[i][k]);
-      hi[k] = std::max(hi[k], particles.position[i][k]);
-    }
-    r_max = std::max(r_max, particles.radius[i]);
+  if (settings.periodic) {
+    lo = settings.periodic->lo, hi = settings.periodic->hi;
+  } else {
+    for (const Vec3& x : particles.position)
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], x[k]), hi[k] = std::max(hi[k], x[k]);
   }
-  if (settings.periodic) lo = settings.periodic->lo, hi = settings.periodic->hi;
   reorder_particles(morton_order(particles.position, lo, hi, 2.0 * r_max));
   ++sort_count;
 }
@@ -185,10 +182,6 @@ void Simulation::reorder_particles(const std::vector<std::uint32_t>& order) {
     }
   }
   particles.permute(order);
-  if (acceleration_.size() == n) {
-    permute_array(acceleration_, order);
-    permute_array(angular_acceleration_, order);
-  }
   // The pair list around the new order (the wall lists keep their particles, renumbered).
   if (settings.periodic)
     for (Vec3& x : particles.position) x = settings.periodic->wrap(x);

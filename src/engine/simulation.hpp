@@ -104,8 +104,6 @@ class Simulation {
 
   ContactPropertyTable pair_table_;
   std::vector<ContactProperties> wall_table_;  // [wall][particle material]
-  std::vector<Vec3> acceleration_;             // last on-step accelerations, for the energy estimate
-  std::vector<Vec3> angular_acceleration_;
 };
 
 }  // namespace grainlab

@@ -20,7 +20,6 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
   periodic_box = box;
   std::vector<std::uint32_t> new_row_start(n + 1, 0);
   std::vector<std::uint32_t> new_partner;
-  new_partner.reserve(partner.size() + n);
 
   if (n > 0) {
     // Grid over the bounding box (the cell along periodic axes); cell edge >= the largest
