@@ -28,34 +28,68 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(OpenMP REQUIRED)
 
-add_library(grainlab_core
+# One library per layer; each links only the layers below it (docs/architecture.md), and
+# tests/architecture/layering_test.cpp checks that no header includes a higher layer.
+#   engine  = util, geometry, model, contact, walls, integrate, control, engine
+#   measure = measurements over the engine's contact view
+#   io      = TOML reading, scenes, state files, CSV/JSON/VTK outputs, packings
+#   lab     = the stage runner and the test wings (lab/triaxial/)
+#   bench   = the standard performance workload
+add_library(grainlab_engine
   src/geometry/neighbor_list.cpp
   src/geometry/spatial_sort.cpp
+  src/model/particles.cpp
   src/contact/pair_forces.cpp
   src/walls/walls.cpp
   src/walls/wall_forces.cpp
   src/integrate/leapfrog.cpp
   src/integrate/time_step.cpp
   src/engine/simulation.cpp
-  src/io/scene_loader.cpp
-  src/io/toml_reader.cpp
-  src/io/run_output.cpp
-  src/io/packing.cpp
-  src/bench/standard_workload.cpp
-  src/io/state_file.cpp
-  src/io/vtk_output.cpp
-  src/lab/psd.cpp
-  src/measure/triaxial_measures.cpp
-  src/control/stress_path.cpp
-  src/lab/protocol.cpp
-  src/lab/triaxial_test.cpp
+  src/engine/time_step_estimate.cpp
+)
+target_include_directories(grainlab_engine PUBLIC src)
+target_compile_definitions(grainlab_engine PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}")
+target_link_libraries(grainlab_engine PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX)
+
+add_library(grainlab_measure
+  src/measure/contact_stress.cpp
   src/measure/anisotropy.cpp
   src/measure/second_order_work.cpp
 )
-target_include_directories(grainlab_core PUBLIC src)
-target_compile_definitions(grainlab_core PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}")
-target_link_libraries(grainlab_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt
-  nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+target_link_libraries(grainlab_measure PUBLIC grainlab_engine)
+
+add_library(grainlab_io
+  src/io/toml_reader.cpp
+  src/io/material_reader.cpp
+  src/io/scene_loader.cpp
+  src/io/run_output.cpp
+  src/io/packing.cpp
+  src/io/state_file.cpp
+  src/io/vtk_output.cpp
+)
+target_link_libraries(grainlab_io PUBLIC grainlab_engine tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+
+add_library(grainlab_lab
+  src/lab/psd.cpp
+  src/lab/stage_laws.cpp
+  src/lab/stop_conditions.cpp
+  src/lab/checkpoint.cpp
+  src/lab/stage_runner.cpp
+  src/lab/triaxial/protocol.cpp
+  src/lab/triaxial/cell_drive.cpp
+  src/lab/triaxial/triaxial_measures.cpp
+  src/lab/triaxial/triaxial_wing.cpp
+  src/lab/triaxial/preparation.cpp
+  src/lab/triaxial/triaxial_lab.cpp
+)
+target_link_libraries(grainlab_lab PUBLIC grainlab_measure grainlab_io)
+
+add_library(grainlab_bench src/bench/standard_workload.cpp)
+target_link_libraries(grainlab_bench PUBLIC grainlab_io)
+
+# Everything, for the tests, fuzzers and micro-benchmarks.
+add_library(grainlab_core INTERFACE)
+target_link_libraries(grainlab_core INTERFACE grainlab_lab grainlab_bench)
 
 add_executable(grainlab src/cli/main.cpp)
 target_link_libraries(grainlab PRIVATE grainlab_core CLI11::CLI11)
@@ -89,8 +123,10 @@ endif()
 # Fuzz targets (libFuzzer, clang): cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DGRAINLAB_FUZZ=ON
 option(GRAINLAB_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 if(GRAINLAB_FUZZ)
-  target_compile_options(grainlab_core PUBLIC -fsanitize=fuzzer-no-link,address,undefined)
-  target_link_options(grainlab_core PUBLIC -fsanitize=address,undefined)
+  foreach(layer grainlab_engine grainlab_measure grainlab_io grainlab_lab grainlab_bench)
+    target_compile_options(${layer} PUBLIC -fsanitize=fuzzer-no-link,address,undefined)
+    target_link_options(${layer} PUBLIC -fsanitize=address,undefined)
+  endforeach()
   foreach(target fuzz_toml fuzz_state fuzz_packing)
     add_executable(${target} fuzz/${target}.cpp)
     target_link_libraries(${target} PRIVATE grainlab_core)

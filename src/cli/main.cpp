@@ -19,8 +19,9 @@
 #include "io/run_output.hpp"
 #include "io/scene_loader.hpp"
 #include "io/toml_reader.hpp"
-#include "lab/protocol.hpp"
-#include "lab/triaxial_test.hpp"
+#include "lab/triaxial/preparation.hpp"
+#include "lab/triaxial/protocol.hpp"
+#include "lab/triaxial/triaxial_lab.hpp"
 #include "integrate/time_step.hpp"
 #include "io/state_file.hpp"
 #include "lab/psd.hpp"
@@ -85,25 +86,17 @@ int check_protocol(const std::string& file) {
   std::size_t particles = 0;
   double time_step = 0.0;
   if (spec.specimen) {
-    // The same sizes the preparation will draw (same seed), and the geometry they imply.
+    // The sizes the preparation will draw (same seed, same function) and the specimen they make.
     const SpecimenSpec& s = *spec.specimen;
     Random random{s.seed};
-    std::vector<double> d = s.grading.sample(s.particle_count > 0 ? s.particle_count : 1, random);
-    double solid = 0.0;
-    for (double x : d) solid += M_PI / 6 * x * x * x;
-    const double e = s.target_void_ratio.value_or(0.6);
-    double diameter = s.diameter;
-    if (s.particle_count > 0) diameter = std::cbrt(4 * solid * (1 + e) / (M_PI * s.height_to_diameter));
-    else particles = static_cast<std::size_t>(M_PI / 4 * diameter * diameter * s.height_to_diameter * diameter / (1 + e) /
-                                              (solid / d.size()));
-    if (s.particle_count > 0) particles = s.particle_count;
-    const double d_max = *std::max_element(d.begin(), d.end());
-    time_step = spec.time_step_factor * rayleigh_time_step(0.5 * s.grading.min_diameter(), spec.grain.density * spec.density_scaling,
-                                                           spec.grain.shear_modulus, spec.grain.poisson_ratio);
+    const SpecimenPlan plan = plan_specimen(spec, random);
+    particles = plan.diameters.size();
+    time_step = plan.time_step;
     fmt::print("  specimen: {} particles, D = {:.3f} mm, H = {:.3f} mm at e = {}, D/d_max = {:.2f} (criterion {}{}), "
                "p'0 = {} kPa\n",
-               particles, diameter * 1e3, diameter * s.height_to_diameter * 1e3, e, diameter / d_max, s.min_diameter_ratio,
-               diameter / d_max < s.min_diameter_ratio ? (s.allow_small_diameter_ratio ? ", overridden" : ", WILL BE REFUSED") : "",
+               particles, plan.diameter * 1e3, plan.height * 1e3, s.target_void_ratio.value_or(0.6), plan.diameter_ratio,
+               s.min_diameter_ratio,
+               plan.diameter_ratio < s.min_diameter_ratio ? (s.allow_small_diameter_ratio ? ", overridden" : ", WILL BE REFUSED") : "",
                s.confining_stress / 1e3);
   } else {
     Simulation sim;

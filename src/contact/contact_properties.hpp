@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "engine/state.hpp"
+#include "model/particles.hpp"
 
 namespace grainlab {
 

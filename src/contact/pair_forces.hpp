@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "contact/contact_properties.hpp"
-#include "engine/state.hpp"
+#include "model/particles.hpp"
 #include "geometry/neighbor_list.hpp"
 
 namespace grainlab {

@@ -10,28 +10,12 @@
 
 #include "contact/hertz_mindlin.hpp"
 #include "contact/pair_forces.hpp"
+#include "engine/contact_view.hpp"
 #include "geometry/spatial_sort.hpp"
 #include "integrate/leapfrog.hpp"
 #include "walls/wall_forces.hpp"
 
 namespace grainlab {
-
-void Particles::add(const Vec3& x, double r, const Vec3& v, const Vec3& w, std::uint16_t mat, double density,
-                    const Vec3& f_applied, std::uint8_t blocked_dofs) {
-  const double m = density * (4.0 / 3.0) * M_PI * r * r * r;
-  position.push_back(x);
-  velocity.push_back(v);
-  angular_velocity.push_back(w);
-  force.push_back({});
-  torque.push_back({});
-  applied_force.push_back(f_applied);
-  radius.push_back(r);
-  mass.push_back(m);
-  inertia.push_back(0.4 * m * r * r);  // solid sphere, I = 2/5 m R^2
-  material.push_back(mat);
-  blocked.push_back(blocked_dofs);
-  id.push_back(static_cast<std::uint32_t>(id.size()));
-}
 
 namespace {
 template <class T>
@@ -41,18 +25,6 @@ void permute_array(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
   v = std::move(out);
 }
 }  // namespace
-
-void Particles::permute(const std::vector<std::uint32_t>& order) {
-  permute_array(position, order); permute_array(velocity, order); permute_array(angular_velocity, order);
-  permute_array(force, order); permute_array(torque, order); permute_array(applied_force, order);
-  permute_array(radius, order); permute_array(mass, order); permute_array(inertia, order);
-  permute_array(material, order); permute_array(blocked, order); permute_array(id, order);
-}
-
-void Particles::resize(std::size_t n) {
-  position.resize(n); velocity.resize(n); angular_velocity.resize(n); force.resize(n); torque.resize(n);
-  applied_force.resize(n); radius.resize(n); mass.resize(n); inertia.resize(n); material.resize(n); blocked.resize(n); id.resize(n);
-}
 
 const PairContactResults& Simulation::pair_results() const {
   if (!pair_results_valid_) {
@@ -253,21 +225,16 @@ double Simulation::elastic_energy() const {
   auto energy = [&](const ContactProperties& c, double r, double overlap) {
     return hertz ? HertzMindlin::normal_energy(c, r, overlap) : LinearSpring::normal_energy(c, r, overlap);
   };
-  const PairContactResults& contacts = pair_results();
-  for (std::size_t i = 0; i < particles.size(); ++i)
-    for (std::uint32_t k = neighbors.row_start[i]; k < neighbors.row_start[i + 1]; ++k) {
-      if (!contacts.touching[k]) continue;
-      const std::uint32_t j = neighbors.partner[k];
-      const double r = particles.radius[i] * particles.radius[j] / (particles.radius[i] + particles.radius[j]);
-      e += energy(pair_table_(particles.material[i], particles.material[j]), r, contacts.overlap[k]);
-    }
-  for (std::size_t w = 0; w < walls.size(); ++w)
-    for (std::size_t c = 0; c < walls[w].candidates.particle.size(); ++c) {
-      if (walls[w].contact_overlap[c] <= 0) continue;
-      const std::uint32_t i = walls[w].candidates.particle[c];
-      const ContactProperties& cp = wall_properties(particles.material[i], w);
-      e += energy(cp, cp.radius_factor * particles.radius[i], walls[w].contact_overlap[c]);
-    }
+  const ContactView contacts(*this);
+  const Particles& p = particles;
+  contacts.for_each_pair([&](const PairContact& c) {
+    const double r = p.radius[c.i] * p.radius[c.j] / (p.radius[c.i] + p.radius[c.j]);
+    e += energy(pair_table_(p.material[c.i], p.material[c.j]), r, c.overlap);
+  });
+  contacts.for_each_wall_contact([&](const WallContact& c) {
+    const ContactProperties& cp = wall_properties(p.material[c.particle], c.wall);
+    e += energy(cp, cp.radius_factor * p.radius[c.particle], c.overlap);
+  });
   return e;
 }
 
@@ -278,30 +245,55 @@ std::string Simulation::check_health(double max_overlap_ratio) const {
     if (!finite(p.position[i]) || !finite(p.velocity[i]) || !finite(p.angular_velocity[i]) || !finite(p.force[i]))
       return fmt::format("step {}: particle {} has a non-finite position, velocity or force; the time step ({:.3g} s) "
                          "is probably too large or a servo gain too high", step, p.id[i], settings.time_step);
-  const PairContactResults& contacts = pair_results();
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::uint32_t k = neighbors.row_start[i]; k < neighbors.row_start[i + 1]; ++k) {
-      if (!contacts.touching[k]) continue;
-      const std::uint32_t j = neighbors.partner[k];
-      const double limit = max_overlap_ratio * std::min(p.radius[i], p.radius[j]);
-      if (contacts.overlap[k] > limit)
-        return fmt::format("step {}: particles {} and {} overlap by {:.3g} m, over {} of the smaller radius: the "
-                           "specimen is being loaded too fast or the time step ({:.3g} s) is too large",
-                           step, p.id[i], p.id[j], contacts.overlap[k], max_overlap_ratio, settings.time_step);
-    }
-  for (const Wall& w : walls)
-    for (std::size_t c = 0; c < w.candidates.particle.size(); ++c)
-      if (w.contact_overlap[c] > max_overlap_ratio * p.radius[w.candidates.particle[c]])
-        return fmt::format("step {}: particle {} overlaps wall '{}' by {:.3g} m, over {} of its radius: the wall moves "
-                           "too fast (servo velocity cap, strain rate) or the time step is too large",
-                           step, p.id[w.candidates.particle[c]], w.name, w.contact_overlap[c], max_overlap_ratio);
-  return "";
+  std::string problem;
+  const ContactView contacts(*this);
+  contacts.for_each_pair([&](const PairContact& c) {
+    const double limit = max_overlap_ratio * std::min(p.radius[c.i], p.radius[c.j]);
+    if (problem.empty() && c.overlap > limit)
+      problem = fmt::format("step {}: particles {} and {} overlap by {:.3g} m, over {} of the smaller radius: the "
+                            "specimen is being loaded too fast or the time step ({:.3g} s) is too large",
+                            step, p.id[c.i], p.id[c.j], c.overlap, max_overlap_ratio, settings.time_step);
+  });
+  if (!problem.empty()) return problem;
+  contacts.for_each_wall_contact([&](const WallContact& c) {
+    if (problem.empty() && c.overlap > max_overlap_ratio * p.radius[c.particle])
+      problem = fmt::format("step {}: particle {} overlaps wall '{}' by {:.3g} m, over {} of its radius: the wall moves "
+                            "too fast (servo velocity cap, strain rate) or the time step is too large",
+                            step, p.id[c.particle], walls[c.wall].name, c.overlap, max_overlap_ratio);
+  });
+  return problem;
 }
 
 std::size_t Simulation::contact_count() const {
   std::size_t n = 0;
   for (auto t : pair_results().touching) n += t;
   return n;
+}
+
+bool Simulation::restore_pair_history(std::uint32_t i, std::uint32_t j, const Vec3& shear_force) {
+  if (i >= particles.size() || neighbors.row_start.size() != particles.size() + 1) return false;
+  for (std::uint32_t k = neighbors.row_start[i]; k < neighbors.row_start[i + 1]; ++k)
+    if (neighbors.partner[k] == j) {
+      neighbors.shear_force[k] = shear_force;
+      pair_results_valid_ = false;
+      return true;
+    }
+  return false;
+}
+
+bool Simulation::restore_wall_contact(std::size_t wall, std::uint32_t particle, const WallContactRecord& record) {
+  if (wall >= walls.size()) return false;
+  Wall& w = walls[wall];
+  const auto& candidates = w.candidates.particle;
+  const auto at = std::lower_bound(candidates.begin(), candidates.end(), particle);  // ascending particle order
+  if (at == candidates.end() || *at != particle) return false;
+  const auto c = static_cast<std::size_t>(at - candidates.begin());
+  w.candidates.shear_force[c] = record.shear_force;
+  w.contact_force[c] = record.force_on_particle;
+  w.contact_normal_force[c] = record.normal_force;
+  w.contact_overlap[c] = record.overlap;
+  w.contact_stiffness[c] = record.normal_stiffness;
+  return true;
 }
 
 }  // namespace grainlab

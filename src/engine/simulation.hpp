@@ -10,7 +10,7 @@
 
 #include "contact/contact_properties.hpp"
 #include "contact/pair_forces.hpp"
-#include "engine/state.hpp"
+#include "model/particles.hpp"
 #include "geometry/neighbor_list.hpp"
 #include "walls/walls.hpp"
 
@@ -33,6 +33,13 @@ struct Settings {
   // Optional cuboid periodic cell: contacts across its faces (minimum image), positions
   // wrapped into [lo, hi) every step. Walls and periodic axes should not be combined.
   std::optional<PeriodicBox> periodic;
+};
+
+// What a grain–wall contact carries between steps (its history) and its last results.
+struct WallContactRecord {
+  Vec3 shear_force;        // N, stored tangential force
+  Vec3 force_on_particle;  // N
+  double normal_force = 0, overlap = 0, normal_stiffness = 0;
 };
 
 class Simulation {
@@ -80,6 +87,12 @@ class Simulation {
   // Numerical health: empty if fine, otherwise what went wrong, where, and the likely remedy
   // (non-finite state, or an overlap beyond `max_overlap_ratio` of the smaller radius).
   std::string check_health(double max_overlap_ratio = 0.1) const;
+
+  // Restoring a saved state (io/state_file.cpp), after initialize_without_forces(): puts the
+  // tangential history of pair (i, j) back, or a wall contact's history and last results.
+  // False when the pair or the particle is not in the neighbour or candidate lists.
+  bool restore_pair_history(std::uint32_t i, std::uint32_t j, const Vec3& shear_force);
+  bool restore_wall_contact(std::size_t wall, std::uint32_t particle, const WallContactRecord& record);
 
   // Diagnostics.
   double kinetic_energy() const;        // J, translational + rotational, on-step velocity estimate

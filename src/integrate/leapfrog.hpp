@@ -1,7 +1,7 @@
 #pragma once
 #include <vector>
 
-#include "engine/state.hpp"
+#include "model/particles.hpp"
 #include "geometry/periodic_box.hpp"
 
 namespace grainlab {

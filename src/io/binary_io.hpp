@@ -63,6 +63,7 @@ class BinaryReader {
     return s;
   }
   bool at_end() const { return pos_ == size_; }
+  std::size_t remaining() const { return size_ - pos_; }
 
  private:
   void need(std::size_t n) const {

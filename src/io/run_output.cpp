@@ -1,5 +1,7 @@
 #include "io/run_output.hpp"
 
+#include "engine/contact_view.hpp"
+
 #include <algorithm>
 #include <numeric>
 
@@ -99,23 +101,17 @@ void SceneOutput::write(const Simulation& sim) {
                                   p.force[i].x, p.force[i].y, p.force[i].z));
   }
   if (contacts_) {
-    const NeighborList& nl = sim.neighbors;
-    for (std::size_t i = 0; i < p.size(); ++i)
-      for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
-        if (!sim.pair_results().touching[k]) continue;
-        const Vec3& ft = nl.shear_force[k];
-        contacts_->row(fmt::format("{},{:.10e},particle,{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}", sim.step, sim.time,
-                                   p.id[i], p.id[nl.partner[k]], sim.pair_results().overlap[k], sim.pair_results().normal_force[k], ft.x,
-                                   ft.y, ft.z));
-      }
-    for (const Wall& w : sim.walls)
-      for (std::size_t c = 0; c < w.candidates.particle.size(); ++c) {
-        if (w.contact_overlap[c] <= 0) continue;
-        const Vec3& ft = w.candidates.shear_force[c];
-        contacts_->row(fmt::format("{},{:.10e},wall,{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}", sim.step, sim.time,
-                                   p.id[w.candidates.particle[c]], w.name, w.contact_overlap[c], w.contact_normal_force[c],
-                                   ft.x, ft.y, ft.z));
-      }
+    const ContactView view(sim);
+    view.for_each_pair([&](const PairContact& c) {
+      const Vec3& ft = c.shear_force;
+      contacts_->row(fmt::format("{},{:.10e},particle,{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}", sim.step, sim.time,
+                                 p.id[c.i], p.id[c.j], c.overlap, c.normal_force, ft.x, ft.y, ft.z));
+    });
+    view.for_each_wall_contact([&](const WallContact& c) {
+      const Vec3& ft = c.shear_force;
+      contacts_->row(fmt::format("{},{:.10e},wall,{},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e}", sim.step, sim.time,
+                                 p.id[c.particle], sim.walls[c.wall].name, c.overlap, c.normal_force, ft.x, ft.y, ft.z));
+    });
   }
   for (const Wall& w : sim.walls) {
     const bool plane = w.type == WallType::plane;

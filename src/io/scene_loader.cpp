@@ -4,34 +4,10 @@
 #include <fmt/format.h>
 #include <map>
 
+#include "io/material_reader.hpp"
+
 namespace grainlab {
 
-Material read_material(TableReader& t, ContactLaw law) {
-  Material m;
-  m.name = t.string("name");
-  m.density = t.number("density");
-  t.require_positive("density", m.density);
-  m.shear_modulus = t.number("shear_modulus", law == ContactLaw::hertz_mindlin ? NAN : 0.0);
-  if (law == ContactLaw::hertz_mindlin) {
-    if (!t.has("shear_modulus")) t.fail("shear_modulus", "missing required key (the Hertz–Mindlin law needs G in Pa)");
-    t.require_positive("shear_modulus", m.shear_modulus);
-  }
-  m.poisson_ratio = t.number("poisson_ratio", 0.15);
-  t.require_range("poisson_ratio", m.poisson_ratio, -1.0, 0.5, true, true);
-  m.friction = t.number("friction");
-  t.require_non_negative("friction", m.friction);
-  m.restitution = t.number("restitution", 1.0);
-  t.require_range("restitution", m.restitution, 0.0, 1.0, true, false);
-  m.normal_stiffness = t.number("normal_stiffness", 0.0);
-  m.tangential_stiffness = t.number("tangential_stiffness", 0.0);
-  if (law == ContactLaw::linear_spring) {
-    t.require_positive("normal_stiffness", m.normal_stiffness);
-    t.require_non_negative("tangential_stiffness", m.tangential_stiffness);
-  }
-  if (m.shear_modulus == 0.0) m.shear_modulus = 1.0;  // unused by the linear law; keeps E finite
-  t.reject_unknown_keys();
-  return m;
-}
 
 void read_simulation_settings(TableReader& t, Settings& s) {
   s.time_step = t.number("time_step");

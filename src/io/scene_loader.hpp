@@ -5,7 +5,7 @@
 #include <string>
 
 #include "engine/simulation.hpp"
-#include "integrate/time_step.hpp"
+#include "engine/time_step_estimate.hpp"
 #include "io/toml_reader.hpp"
 
 namespace grainlab {
@@ -28,8 +28,7 @@ struct Scene {
 // Reads, validates and initialises a scene; throws ConfigError naming file, line, key and reason.
 Scene load_scene(const std::string& file);
 
-// Pieces shared with the lab protocols.
-Material read_material(TableReader& t, ContactLaw law);
+// Pieces shared with the lab protocols (the material reader is io/material_reader.hpp).
 void read_simulation_settings(TableReader& t, Settings& s);
 
 }  // namespace grainlab

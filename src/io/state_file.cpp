@@ -11,6 +11,7 @@
 #include <iterator>
 #include <stdexcept>
 
+#include "engine/contact_view.hpp"
 #include "io/binary_io.hpp"
 
 namespace grainlab {
@@ -19,17 +20,52 @@ namespace {
 
 constexpr char kMagic[8] = {'G', 'R', 'N', 'L', 'S', 'T', 'A', 'T'};
 
+// Contact records, written field by field (no struct bytes: the file must not depend on the
+// compiler's layout or carry padding, so that two identical runs write identical files).
 struct SavedPair {
-  std::uint32_t i, j;
+  std::uint32_t i = 0, j = 0;
   Vec3 shear_force, force_on_j, torque_i, torque_j;
-  double overlap, normal_force, normal_stiffness;
+  double overlap = 0, normal_force = 0, normal_stiffness = 0;
 };
 
 struct SavedWallContact {
-  std::uint32_t particle;
+  std::uint32_t particle = 0;
   Vec3 shear_force, contact_force;
-  double normal_force, overlap, stiffness;
+  double normal_force = 0, overlap = 0, stiffness = 0;
 };
+
+void write_pair(BinaryWriter& w, const SavedPair& s) {
+  w.pod(s.i); w.pod(s.j); w.pod(s.shear_force); w.pod(s.force_on_j); w.pod(s.torque_i); w.pod(s.torque_j);
+  w.pod(s.overlap); w.pod(s.normal_force); w.pod(s.normal_stiffness);
+}
+
+SavedPair read_pair(BinaryReader& r) {
+  SavedPair s;
+  s.i = r.pod<std::uint32_t>(); s.j = r.pod<std::uint32_t>(); s.shear_force = r.pod<Vec3>();
+  s.force_on_j = r.pod<Vec3>(); s.torque_i = r.pod<Vec3>(); s.torque_j = r.pod<Vec3>();
+  s.overlap = r.pod<double>(); s.normal_force = r.pod<double>(); s.normal_stiffness = r.pod<double>();
+  return s;
+}
+
+void write_wall_contact(BinaryWriter& w, const SavedWallContact& s) {
+  w.pod(s.particle); w.pod(s.shear_force); w.pod(s.contact_force);
+  w.pod(s.normal_force); w.pod(s.overlap); w.pod(s.stiffness);
+}
+
+SavedWallContact read_wall_contact(BinaryReader& r) {
+  SavedWallContact s;
+  s.particle = r.pod<std::uint32_t>(); s.shear_force = r.pod<Vec3>(); s.contact_force = r.pod<Vec3>();
+  s.normal_force = r.pod<double>(); s.overlap = r.pod<double>(); s.stiffness = r.pod<double>();
+  return s;
+}
+
+// A count read from a file, checked against the bytes left (each record takes at least
+// `min_record_bytes`), so that a damaged count cannot ask for an absurd allocation.
+std::uint64_t read_count(BinaryReader& r, std::size_t min_record_bytes, const char* what) {
+  const auto n = r.pod<std::uint64_t>();
+  if (n > r.remaining() / min_record_bytes) throw std::runtime_error(fmt::format("corrupt {} count", what));
+  return n;
+}
 
 void write_file_atomically(const std::string& path, const std::vector<char>& bytes) {
   const std::string tmp = path + ".tmp";
@@ -68,6 +104,13 @@ void save_state(const std::string& path, const Simulation& sim, const std::vecto
   w.pod(sim.settings.skin);
   w.pod(static_cast<std::int32_t>(sim.settings.contact_law));
   w.pod(static_cast<std::int32_t>(sim.settings.wall_convention));
+  w.pod<std::uint8_t>(sim.settings.periodic.has_value());
+  if (sim.settings.periodic) {
+    w.pod(sim.settings.periodic->lo);
+    w.pod(sim.settings.periodic->hi);
+    for (bool axis : sim.settings.periodic->periodic) w.pod<std::uint8_t>(axis);
+  }
+  w.pod(sim.settings.sort_every);
   w.pod(sim.time);
   w.pod(sim.step);
   // Materials.
@@ -83,43 +126,31 @@ void save_state(const std::string& path, const Simulation& sim, const std::vecto
   w.vec(p.applied_force); w.vec(p.radius); w.vec(p.mass); w.vec(p.inertia); w.vec(p.material); w.vec(p.blocked);
   w.vec(p.id);
   // Touching pairs with their history and last forces.
+  const ContactView view(sim);
   std::vector<SavedPair> pairs;
-  const NeighborList& nl = sim.neighbors;
-  const PairContactResults& pair_contacts = sim.pair_results();
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
-      const bool touching = k < pair_contacts.touching.size() && pair_contacts.touching[k];
-      if (!touching && norm2(nl.shear_force[k]) == 0.0) continue;
-      SavedPair s{static_cast<std::uint32_t>(i), nl.partner[k], nl.shear_force[k], {}, {}, {}, 0, 0, 0};
-      if (touching) {
-        s.force_on_j = pair_contacts.force_on_j[k];
-        s.torque_i = pair_contacts.torque_i[k];
-        s.torque_j = pair_contacts.torque_j[k];
-        s.overlap = pair_contacts.overlap[k];
-        s.normal_force = pair_contacts.normal_force[k];
-        s.normal_stiffness = pair_contacts.normal_stiffness[k];
-      }
-      pairs.push_back(s);
-    }
-  w.vec(pairs);
+  view.for_each_held_pair([&](const PairContact& c) {
+    pairs.push_back({c.i, c.j, c.shear_force, c.force_on_j, c.torque_i, c.torque_j, c.overlap, c.normal_force,
+                     c.normal_stiffness});
+  });
+  w.pod<std::uint64_t>(pairs.size());
+  for (const SavedPair& s : pairs) write_pair(w, s);
+  std::vector<std::vector<SavedWallContact>> wall_contacts(sim.walls.size());
+  view.for_each_held_wall_contact([&](const WallContact& c) {
+    wall_contacts[c.wall].push_back(
+        {c.particle, c.shear_force, c.force_on_particle, c.normal_force, c.overlap, c.normal_stiffness});
+  });
   // Walls.
   w.pod<std::uint64_t>(sim.walls.size());
-  for (const Wall& wall : sim.walls) {
+  for (std::size_t k = 0; k < sim.walls.size(); ++k) {
+    const Wall& wall = sim.walls[k];
     w.pod(static_cast<std::int32_t>(wall.type));
     w.str(wall.name);
     w.pod(wall.material); w.pod(wall.point); w.pod(wall.normal); w.pod(wall.normal_velocity);
     w.pod(wall.axis_x); w.pod(wall.axis_y); w.pod(wall.radius); w.pod(wall.radius_rate);
     w.pod(wall.z_min); w.pod(wall.z_max);
     w.pod(wall.force); w.pod(wall.normal_force_sum); w.pod(wall.stiffness_sum); w.pod(wall.contact_count);
-    std::vector<SavedWallContact> contacts;
-    for (std::size_t c = 0; c < wall.candidates.particle.size(); ++c) {
-      const bool touching = c < wall.contact_overlap.size() && wall.contact_overlap[c] > 0;
-      if (!touching && norm2(wall.candidates.shear_force[c]) == 0.0) continue;
-      contacts.push_back({wall.candidates.particle[c], wall.candidates.shear_force[c],
-                          touching ? wall.contact_force[c] : Vec3{}, touching ? wall.contact_normal_force[c] : 0.0,
-                          touching ? wall.contact_overlap[c] : 0.0, touching ? wall.contact_stiffness[c] : 0.0});
-    }
-    w.vec(contacts);
+    w.pod<std::uint64_t>(wall_contacts[k].size());
+    for (const SavedWallContact& s : wall_contacts[k]) write_wall_contact(w, s);
   }
   w.vec(extra);
   const std::uint64_t checksum = fnv1a64(w.bytes().data(), w.bytes().size());
@@ -150,6 +181,14 @@ void load_state(const std::string& path, Simulation& sim, std::vector<char>& ext
     sim.settings.skin = r.pod<double>();
     sim.settings.contact_law = static_cast<ContactLaw>(r.pod<std::int32_t>());
     sim.settings.wall_convention = static_cast<WallConvention>(r.pod<std::int32_t>());
+    if (r.pod<std::uint8_t>()) {
+      PeriodicBox box;
+      box.lo = r.pod<Vec3>();
+      box.hi = r.pod<Vec3>();
+      for (bool& axis : box.periodic) axis = r.pod<std::uint8_t>() != 0;
+      sim.settings.periodic = box;
+    }
+    sim.settings.sort_every = r.pod<std::uint64_t>();
     sim.time = r.pod<double>();
     sim.step = r.pod<std::uint64_t>();
     const auto material_count = r.pod<std::uint64_t>();
@@ -173,7 +212,8 @@ void load_state(const std::string& path, Simulation& sim, std::vector<char>& ext
       if (size != n) fail("inconsistent particle arrays");
     for (auto m : p.material)
       if (m >= material_count) fail("particle material index out of range");
-    const std::vector<SavedPair> pairs = r.vec<SavedPair>();
+    std::vector<SavedPair> pairs(read_count(r, 8 + 12 * 8, "pair contact"));
+    for (SavedPair& s : pairs) s = read_pair(r);
     const auto wall_count = r.pod<std::uint64_t>();
     if (wall_count > 1000) fail("corrupt wall table");
     std::vector<std::vector<SavedWallContact>> wall_contacts;
@@ -188,7 +228,9 @@ void load_state(const std::string& path, Simulation& sim, std::vector<char>& ext
       w.contact_count = r.pod<std::uint32_t>();
       if (w.material >= material_count) fail("wall material index out of range");
       sim.walls.push_back(w);
-      wall_contacts.push_back(r.vec<SavedWallContact>());
+      std::vector<SavedWallContact> contacts(read_count(r, 4 + 9 * 8, "wall contact"));
+      for (SavedWallContact& s : contacts) s = read_wall_contact(r);
+      wall_contacts.push_back(std::move(contacts));
     }
     extra = r.vec<char>();
     if (!r.at_end()) fail("unexpected trailing data");
@@ -203,31 +245,18 @@ void load_state(const std::string& path, Simulation& sim, std::vector<char>& ext
       sim.walls[k].stiffness_sum = saved_walls[k].stiffness_sum;
       sim.walls[k].contact_count = saved_walls[k].contact_count;
     }
-    NeighborList& nl = sim.neighbors;
     for (const SavedPair& s : pairs) {
       if (s.i >= n || s.j >= n) fail("pair index out of range");
-      std::uint32_t k = nl.row_start[s.i];
-      while (k < nl.row_start[s.i + 1] && nl.partner[k] != s.j) ++k;
-      if (k == nl.row_start[s.i + 1]) fail("saved contact not found among neighbours");
-      nl.shear_force[k] = s.shear_force;
+      if (!sim.restore_pair_history(s.i, s.j, s.shear_force)) fail("saved contact not found among neighbours");
     }
     // The per-pair results are evaluated afresh from the restored state and history (the same
     // values as saved); the saved ones stay in the file for readers of the format.
     sim.invalidate_pair_results();
-    for (std::size_t k = 0; k < sim.walls.size(); ++k) {
-      Wall& w = sim.walls[k];
-      std::size_t c = 0;
+    for (std::size_t k = 0; k < sim.walls.size(); ++k)
       for (const SavedWallContact& s : wall_contacts[k]) {
-        while (c < w.candidates.particle.size() && w.candidates.particle[c] < s.particle) ++c;
-        if (c == w.candidates.particle.size() || w.candidates.particle[c] != s.particle)
-          fail("saved wall contact not found among wall candidates");
-        w.candidates.shear_force[c] = s.shear_force;
-        w.contact_force[c] = s.contact_force;
-        w.contact_normal_force[c] = s.normal_force;
-        w.contact_overlap[c] = s.overlap;
-        w.contact_stiffness[c] = s.stiffness;
+        WallContactRecord record{s.shear_force, s.contact_force, s.normal_force, s.overlap, s.stiffness};
+        if (!sim.restore_wall_contact(k, s.particle, record)) fail("saved wall contact not found among wall candidates");
       }
-    }
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();
     if (what.rfind("state ", 0) == 0) throw;

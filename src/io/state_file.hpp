@@ -10,7 +10,9 @@
 
 namespace grainlab {
 
-constexpr std::uint32_t kStateFormatVersion = 1;
+// Version 2: records written field by field (version 1 wrote structs with padding bytes), the
+// periodic cell and the sort schedule.
+constexpr std::uint32_t kStateFormatVersion = 2;
 
 void save_state(const std::string& path, const Simulation& sim, const std::vector<char>& extra);
 // Rebuilds `sim` exactly as it was saved; throws std::runtime_error on a corrupt, truncated

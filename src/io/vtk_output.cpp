@@ -1,5 +1,7 @@
 #include "io/vtk_output.hpp"
 
+#include "engine/contact_view.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -68,22 +70,18 @@ void pvd(const std::string& path, const std::string& prefix, const std::vector<s
 void VtkSeries::write(const Simulation& sim) {
   const int index = static_cast<int>(snapshots_.size());
   const Particles& p = sim.particles;
-  const NeighborList& nl = sim.neighbors;
   std::vector<double> contacts(p.size(), 0.0);
   std::vector<std::vector<std::size_t>> lines;
   std::vector<double> normal_force, tangential_force;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
-      if (!sim.pair_results().touching[k]) continue;
-      ++contacts[i];
-      ++contacts[nl.partner[k]];
-      lines.push_back({i, nl.partner[k]});
-      normal_force.push_back(sim.pair_results().normal_force[k]);
-      tangential_force.push_back(norm(nl.shear_force[k]));
-    }
-  for (const Wall& w : sim.walls)
-    for (std::size_t c = 0; c < w.candidates.particle.size(); ++c)
-      if (w.contact_overlap[c] > 0) ++contacts[w.candidates.particle[c]];
+  const ContactView view(sim);
+  view.for_each_pair([&](const PairContact& c) {
+    ++contacts[c.i];
+    ++contacts[c.j];
+    lines.push_back({c.i, c.j});
+    normal_force.push_back(c.normal_force);
+    tangential_force.push_back(norm(c.shear_force));
+  });
+  view.for_each_wall_contact([&](const WallContact& c) { ++contacts[c.particle]; });
   {  // particles
     auto f = fmt::output_file(fmt::format("{}/particles_{:06d}.vtu", dir_, index));
     header(f, p.size(), p.size());

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "engine/contact_view.hpp"
+
 namespace grainlab {
 
 namespace {
@@ -58,16 +60,10 @@ Anisotropy compute_anisotropy(const std::vector<Vec3>& normals, const std::vecto
 
 Anisotropy measure_anisotropy(const Simulation& sim, const Eigen::Matrix3d& stress) {
   std::vector<Vec3> normals, forces;
-  const Particles& p = sim.particles;
-  const NeighborList& nl = sim.neighbors;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
-      if (!sim.pair_results().touching[k]) continue;
-      Vec3 l = p.position[nl.partner[k]] - p.position[i];
-      if (nl.periodic_box) l = nl.periodic_box->minimum_image(l);
-      normals.push_back(l * (1.0 / norm(l)));
-      forces.push_back(sim.pair_results().force_on_j[k]);
-    }
+  ContactView(sim).for_each_pair([&](const PairContact& c) {
+    normals.push_back(c.normal());
+    forces.push_back(c.force_on_j);
+  });
   return compute_anisotropy(normals, forces, stress);
 }
 
@@ -75,14 +71,11 @@ Coordination measure_coordination(const Simulation& sim) {
   Coordination c;
   const Particles& p = sim.particles;
   std::vector<std::uint32_t> count(p.size(), 0);
-  const NeighborList& nl = sim.neighbors;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k)
-      if (sim.pair_results().touching[k]) {
-        ++count[i];
-        ++count[nl.partner[k]];
-        ++c.contacts;
-      }
+  ContactView(sim).for_each_pair([&](const PairContact& pc) {
+    ++count[pc.i];
+    ++count[pc.j];
+    ++c.contacts;
+  });
   for (auto n : count) {
     if (n == 0) ++c.rattlers_0;
     if (n == 1) ++c.rattlers_1;

@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <numeric>
 
+#include "engine/contact_view.hpp"
+
 namespace grainlab {
 
 WorkSnapshot take_work_snapshot(const Simulation& sim) {
   WorkSnapshot s;
   const Particles& p = sim.particles;
-  const NeighborList& nl = sim.neighbors;
   s.time = sim.time;
   s.step = sim.step;
   s.position.resize(p.size());
@@ -19,35 +20,31 @@ WorkSnapshot take_work_snapshot(const Simulation& sim) {
   }
   struct Entry { std::uint64_t key; Vec3 force, branch; };
   std::vector<Entry> entries;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
-      if (!sim.pair_results().touching[k]) continue;
-      const std::uint32_t j = nl.partner[k];
-      Vec3 l = p.position[j] - p.position[i];  // x_j - x_i
-      if (nl.periodic_box) l = nl.periodic_box->minimum_image(l);
-      const Vec3& on_j = sim.pair_results().force_on_j[k];
-      if (p.id[i] < p.id[j])  // tail i: force on i = -F_j, l = x_j - x_i
-        entries.push_back({(std::uint64_t(p.id[i]) << 32) | p.id[j], -on_j, l});
-      else                    // tail j: force on j = F_j, l = x_i - x_j
-        entries.push_back({(std::uint64_t(p.id[j]) << 32) | p.id[i], on_j, -l});
-    }
+  const ContactView view(sim);
+  view.for_each_pair([&](const PairContact& c) {
+    const std::uint32_t i = c.i, j = c.j;
+    const Vec3& l = c.branch;  // x_j - x_i
+    const Vec3& on_j = c.force_on_j;
+    if (p.id[i] < p.id[j])  // tail i: force on i = -F_j, l = x_j - x_i
+      entries.push_back({(std::uint64_t(p.id[i]) << 32) | p.id[j], -on_j, l});
+    else                    // tail j: force on j = F_j, l = x_i - x_j
+      entries.push_back({(std::uint64_t(p.id[j]) << 32) | p.id[i], on_j, -l});
+  });
   std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.key < b.key; });
   for (const Entry& e : entries) {
     s.contact_key.push_back(e.key);
     s.contact_force.push_back(e.force);
     s.contact_branch.push_back(e.branch);
   }
-  for (std::size_t w = 0; w < sim.walls.size(); ++w) {
-    const Wall& wall = sim.walls[w];
-    std::vector<std::pair<std::uint64_t, Vec3>> wc;
-    for (std::size_t c = 0; c < wall.candidates.particle.size(); ++c)
-      if (wall.contact_overlap[c] > 0)
-        wc.push_back({(std::uint64_t(w) << 32) | p.id[wall.candidates.particle[c]], wall.contact_force[c]});
-    std::sort(wc.begin(), wc.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (const auto& [key, f] : wc) {
-      s.wall_key.push_back(key);
-      s.wall_force.push_back(f);
-    }
+  // Keys wall << 32 | id sort by wall first: one sort gives the per-wall id order.
+  std::vector<std::pair<std::uint64_t, Vec3>> wc;
+  view.for_each_wall_contact([&](const WallContact& c) {
+    wc.push_back({(std::uint64_t(c.wall) << 32) | p.id[c.particle], c.force_on_particle});
+  });
+  std::sort(wc.begin(), wc.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [key, f] : wc) {
+    s.wall_key.push_back(key);
+    s.wall_force.push_back(f);
   }
   return s;
 }

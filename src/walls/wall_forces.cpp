@@ -19,22 +19,15 @@ std::vector<std::uint32_t> find_wall_candidates(const Wall& wall, const Particle
   return out;
 }
 
-namespace {
-
-// Contact normal (wall -> particle centre), the wall's velocity at the contact and the gap.
-struct WallPoint {
-  Vec3 normal;
-  Vec3 wall_velocity;
-  double gap;  // distance from the surface to the particle centre along the normal
-};
-
-inline WallPoint wall_point(const Wall& w, const Vec3& x) {
+WallContactGeometry wall_contact_geometry(const Wall& w, const Vec3& x) {
   if (w.type == WallType::plane) return {w.normal, w.normal * w.normal_velocity, dot(x - w.point, w.normal)};
   const double dx = x.x - w.axis_x, dy = x.y - w.axis_y;
   const double rho = std::sqrt(dx * dx + dy * dy);
   const Vec3 radial = rho > 0 ? Vec3{dx / rho, dy / rho, 0.0} : Vec3{1.0, 0.0, 0.0};
   return {-radial, radial * w.radius_rate, w.radius - rho};
 }
+
+namespace {
 
 template <class Law, bool Dashpot>
 void wall_loop(Wall& w, const ContactProperties* props, double dt, Particles& p) {
@@ -50,13 +43,13 @@ void wall_loop(Wall& w, const ContactProperties* props, double dt, Particles& p)
     const double radius = p.radius[i];
     Vec3& shear = w.candidates.shear_force[c];
     const bool in_axial_range = w.type == WallType::plane || (x.z >= w.z_min && x.z <= w.z_max);
-    const WallPoint wp = wall_point(w, x);
+    const WallContactGeometry wp = wall_contact_geometry(w, x);
     const double overlap = radius - wp.gap;
     if (!in_axial_range || overlap <= 0.0) {
       shear = Vec3{};
       return;
     }
-    const double lever = radius - 0.5 * overlap;  // particle centre to contact point, along -n
+    const double lever = wall_contact_lever(radius, overlap);  // particle centre to contact point, along -n
     // v_rel = (v_p + w_p x r_p) - v_wall, r_p = -lever n
     const Vec3 relative_velocity = p.velocity[i] - cross(p.angular_velocity[i], wp.normal) * lever - wp.wall_velocity;
     const ContactProperties& cp = props[p.material[i]];

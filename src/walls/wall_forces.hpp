@@ -2,13 +2,27 @@
 #include <vector>
 
 #include "contact/contact_properties.hpp"
-#include "engine/state.hpp"
+#include "model/particles.hpp"
 #include "walls/walls.hpp"
 
 namespace grainlab {
 
 // Candidates of a wall: particles whose surface is within `skin` of the wall surface.
 std::vector<std::uint32_t> find_wall_candidates(const Wall& wall, const Particles& particles, double skin);
+
+// Where a particle centred at x meets a wall: the contact normal (from the surface towards the
+// centre), the wall's velocity there and the gap (surface to centre along the normal). The one
+// geometry of grain–wall contacts: the force loop and every reader of wall contacts use it.
+struct WallContactGeometry {
+  Vec3 normal;
+  Vec3 wall_velocity;
+  double gap;
+};
+WallContactGeometry wall_contact_geometry(const Wall& wall, const Vec3& x);
+
+// Distance from the particle centre to the contact point, along -normal: the middle of the
+// overlap, R - delta/2 (as for two spheres, physics.md §1.1).
+inline double wall_contact_lever(double radius, double overlap) { return radius - 0.5 * overlap; }
 
 // Contact forces between one wall and its candidate particles (physics.md §10 step 3), added
 // to particles.force/torque; the wall's force, stiffness and contact records are refreshed.

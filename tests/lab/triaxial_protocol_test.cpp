@@ -9,8 +9,8 @@
 
 #include "io/state_file.hpp"
 #include "io/toml_reader.hpp"
-#include "lab/protocol.hpp"
-#include "lab/triaxial_test.hpp"
+#include "lab/triaxial/protocol.hpp"
+#include "lab/triaxial/triaxial_lab.hpp"
 #include "measure/anisotropy.hpp"
 #include "measure/second_order_work.hpp"
 #include "support/files.hpp"
@@ -92,6 +92,9 @@ std::vector<std::map<std::string, double>> read_series(const std::string& path) 
   return rows;
 }
 
+// q on the walls at the end of stage k, Pa (from its summary).
+double q_walls_end(const TriaxialTest& t, std::size_t k) { return t.stage_results()[k].end.at("q_walls_kPa").get<double>() * 1e3; }
+
 void expect_same_state(const Simulation& a, const Simulation& b) {
   ASSERT_EQ(a.particles.size(), b.particles.size());
   EXPECT_EQ(a.step, b.step);
@@ -145,10 +148,10 @@ every = 100
   double worst = 0.0;
   for (const auto& r : rows) worst = std::max(worst, std::abs(r.at("sigma_radial_kPa") / 200.0 - 1.0));
   std::printf("  drained: %zu rows, max |sigma_3/200 kPa - 1| = %.4f, end q = %.2f kPa\n", rows.size(), worst,
-              t.stage_results[0].end.walls.deviator / 1e3);
+              q_walls_end(t, 0) / 1e3);
   EXPECT_LT(worst, 0.01);  // sigma_3 held within 1 %
-  EXPECT_GE(t.stage_results[0].end.walls.deviator, 80e3);
-  EXPECT_LT(t.stage_results[0].end.walls.deviator, 84e3);
+  EXPECT_GE(q_walls_end(t, 0), 80e3);
+  EXPECT_LT(q_walls_end(t, 0), 84e3);
   EXPECT_GT(rows.back().at("axial_strain"), 0.0);
 }
 
@@ -172,7 +175,7 @@ max_steps = 60000
 every = 200
 )");
     t.run();
-    const double held = t.stage_results[1].held_q;
+    const double held = t.stage_results()[1].held_q;
     const auto rows = read_series(temp_dir() + "/csd-" + mode + "/series.csv");
     double worst = 0.0, p_first = 0.0, p_last = 0.0;
     for (const auto& r : rows) {
@@ -182,7 +185,7 @@ every = 200
       worst = std::max(worst, std::abs(r.at("q_walls_kPa") * 1e3 / held - 1.0));
     }
     std::printf("  csd %s: held q %.2f kPa, max |q/q_held - 1| = %.4f, p' %.1f -> %.1f kPa, stop: %s\n", mode,
-                held / 1e3, worst, p_first, p_last, t.stage_results[1].stop_reason.c_str());
+                held / 1e3, worst, p_first, p_last, t.stage_results()[1].stop_reason.c_str());
     EXPECT_LT(worst, 0.02);             // q held within 2 % ...
     EXPECT_LT(p_last, p_first - 20.0);  // ... while p' falls
   }
@@ -207,9 +210,9 @@ max_steps = 3000
   a.load_start_state(*consolidated_);
   b.load_start_state(*consolidated_);
   c.load_start_state(*consolidated_);
-  expect_same_state(a.sim, b.sim);
-  expect_same_state(a.sim, c.sim);
-  expect_same_state(a.sim, prepared_->sim);
+  expect_same_state(a.sim(), b.sim());
+  expect_same_state(a.sim(), c.sim());
+  expect_same_state(a.sim(), prepared_->sim());
 
   // Uninterrupted: drained then CSD. Interrupted: the same run stopped after the drained stage
   // (its saved state), then continued by a protocol that starts from that state.
@@ -228,7 +231,7 @@ max_steps = 3000
   const StageSpec csd = load_protocol(temp_dir() + "/rest.toml").stages[0];
   // Held q defaults to q at the stage start: the same in both runs, as the states are identical.
   rest.run_stage(csd, 2);
-  expect_same_state(whole.sim, rest.sim);
+  expect_same_state(whole.sim(), rest.sim());
 }
 
 TEST(TriaxialProtocolValidation, BadProtocolsAreRejectedWithFileKeyAndReason) {
@@ -292,7 +295,7 @@ TEST(TriaxialProtocolValidation, DiameterRatioBelowTenAndUnreachableVoidRatioAre
     ADD_FAILURE() << "not refused";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("not reachable"), std::string::npos) << e.what();
-    EXPECT_EQ(u.trials.size(), 1u);
+    EXPECT_EQ(u.trials().size(), 1u);
   }
 }
 
@@ -306,9 +309,9 @@ q_kPa = 120.0
   shear.stop.q_at_least.reset();
   shear.stop.max_steps = 2000;
   t.run_stage(shear, 1);
-  const WorkSnapshot before = take_work_snapshot(t.sim);
+  const WorkSnapshot before = take_work_snapshot(t.sim());
   t.run_stage(shear, 1);
-  const WorkSnapshot after = take_work_snapshot(t.sim);
+  const WorkSnapshot after = take_work_snapshot(t.sim());
   const SecondOrderWork w = second_order_work(before, after);
   const double scale = std::abs(w.contact_term) + std::abs(w.particle_term) + std::abs(w.wall_term);
   std::printf("  W2: contact %.6e + particle %.6e = %.6e J; wall contacts %.6e J; |difference|/scale = %.1e; "
@@ -326,7 +329,7 @@ q_kPa = 120.0
 )");
   u.run();
   const TriaxialMeasures m = u.measure();
-  const Anisotropy a = measure_anisotropy(u.sim, m.stress_contacts);
+  const Anisotropy a = measure_anisotropy(u.sim(), m.stress_contacts);
   const double eta = m.contacts.deviator / m.contacts.mean;
   std::printf("  stress-force-fabric: q/p = %.4f, (2/5)(a_c + a_n + 1.5 a_t) = %.4f (a_c %.4f, a_n %.4f, a_t %.4f)\n",
               eta, a.stress_ratio_estimate(), a.a_c, a.a_n, a.a_t);
@@ -358,10 +361,10 @@ vtk_every = 500
   const std::string particles = read(dir + fmt::format("particles_{:06d}.vtu", last));
   const std::string contacts = read(dir + fmt::format("contacts_{:06d}.vtu", last));
   const std::string walls = read(dir + fmt::format("walls_{:06d}.vtu", last));
-  EXPECT_EQ(count(particles, "NumberOfPoints"), static_cast<long>(t.sim.particles.size()));
+  EXPECT_EQ(count(particles, "NumberOfPoints"), static_cast<long>(t.sim().particles.size()));
   for (const char* field : {"radius", "velocity", "displacement", "contacts"})
     EXPECT_NE(particles.find(std::string("Name=\"") + field + "\""), std::string::npos) << field;
-  EXPECT_EQ(count(contacts, "NumberOfCells"), static_cast<long>(t.sim.contact_count()));
+  EXPECT_EQ(count(contacts, "NumberOfCells"), static_cast<long>(t.sim().contact_count()));
   EXPECT_NE(contacts.find("Name=\"normal_force\""), std::string::npos);
   EXPECT_EQ(count(walls, "NumberOfCells"), 2 + 48);  // two platens and a 48-facet cylinder
   for (const char* file : {"particles_000000.vtu", "particles_000001.vtu", "particles_000002.vtu"})

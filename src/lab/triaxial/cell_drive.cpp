@@ -1,4 +1,4 @@
-#include "control/stress_path.hpp"
+#include "lab/triaxial/cell_drive.hpp"
 
 #include <cmath>
 

@@ -4,17 +4,10 @@
 #include <Eigen/Dense>
 
 #include "engine/simulation.hpp"
-#include "walls/triaxial_cell.hpp"
+#include "lab/triaxial/triaxial_cell.hpp"
+#include "measure/contact_stress.hpp"
 
 namespace grainlab {
-
-struct StressInvariants {
-  double axial = 0, radial = 0;  // Pa, sigma_zz and (sigma_xx + sigma_yy)/2
-  double mean = 0;               // p' = tr(sigma)/3
-  double deviator = 0;           // q = sigma_a - sigma_r (signed, triaxial)
-};
-
-StressInvariants invariants(const Eigen::Matrix3d& stress);
 
 struct TriaxialMeasures {
   double height = 0, radius = 0, volume = 0;           // m, m, m^3
@@ -34,10 +27,6 @@ struct TriaxialMeasures {
   std::size_t particle_contacts = 0, wall_contacts = 0;
   double coordination = 0;                             // Z = 2 N_c / N_p (particle–particle)
 };
-
-// Mean |resultant force| (applied loads excluded) over mean contact normal force, particle and
-// wall contacts (PFC's mean unbalanced force ratio). Cheap: no stresses or volumes.
-double unbalanced_force_ratio(const Simulation& sim);
 
 TriaxialMeasures measure_triaxial(const Simulation& sim, const TriaxialCell& cell, double interior_band);
 

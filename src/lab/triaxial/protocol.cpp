@@ -1,21 +1,21 @@
-#include "lab/protocol.hpp"
+#include "lab/triaxial/protocol.hpp"
 
 #include <cmath>
 #include <fmt/format.h>
 
+#include "io/material_reader.hpp"
 #include "io/toml_reader.hpp"
 
 namespace grainlab {
 
-const char* stage_type_name(StageType t) {
-  switch (t) {
-    case StageType::isotropic: return "isotropic";
-    case StageType::drained: return "drained";
-    case StageType::csd: return "csd";
-    case StageType::undrained: return "undrained";
-    case StageType::constant_p: return "constant_p";
+StageControl ProtocolSpec::stage_control() const {
+  StageControl c;
+  c.servo = servo;
+  if (specimen) {
+    c.stress_tolerance = specimen->stress_tolerance;
+    c.unbalanced_force_limit = specimen->unbalanced_force_limit;
   }
-  return "?";
+  return c;
 }
 
 namespace {
@@ -103,21 +103,6 @@ StageSpec read_stage(TableReader& t, std::size_t index) {
   return s;
 }
 
-Material read_grain(TableReader& t) {
-  Material m;
-  m.name = t.string("name", "grain");
-  m.density = t.number("density", 2650.0);
-  t.require_positive("density", m.density);
-  m.shear_modulus = t.number("shear_modulus", 12e9);
-  t.require_positive("shear_modulus", m.shear_modulus);
-  m.poisson_ratio = t.number("poisson_ratio", 0.15);
-  t.require_range("poisson_ratio", m.poisson_ratio, -1.0, 0.5, true, true);
-  m.friction = t.number("friction", 0.3);
-  t.require_non_negative("friction", m.friction);
-  t.reject_unknown_keys();
-  return m;
-}
-
 SpecimenSpec read_specimen(TableReader& t) {
   SpecimenSpec s;
   const bool by_count = t.has("particles"), by_diameter = t.has("diameter_mm");
@@ -198,14 +183,16 @@ ProtocolSpec load_protocol(const std::string& file) {
     t->require_range("local_damping", p.local_damping, 0.0, 1.0, false, true);
     p.density_scaling = t->number("density_scaling", 1.0);
     t->require_range("density_scaling", p.density_scaling, 1.0, 1e12, false, false);
-    p.threads = static_cast<int>(t->integer("threads", 0));
-    if (p.threads < 0) t->fail("threads", "must be >= 0 (0 = all cores)");
-    p.inertial_number_limit = t->number("inertial_number_limit", 1e-3);
-    t->require_positive("inertial_number_limit", p.inertial_number_limit);
+    p.run.threads = static_cast<int>(t->integer("threads", 0));
+    if (p.run.threads < 0) t->fail("threads", "must be >= 0 (0 = all cores)");
+    p.run.inertial_number_limit = t->number("inertial_number_limit", 1e-3);
+    t->require_positive("inertial_number_limit", p.run.inertial_number_limit);
     t->reject_unknown_keys();
   }
-  if (auto t = root.table("material")) p.grain = read_grain(*t);
-  else p.grain = Material{"grain", 2650.0, 12e9, 0.15, 0.3};
+  // The paper's grain (G = 12 GPa, nu = 0.15, mu = 0.3, rho = 2650 kg/m^3) for every key left out.
+  const Material paper_grain{"grain", 2650.0, 12e9, 0.15, 0.3};
+  if (auto t = root.table("material")) p.grain = read_material(*t, ContactLaw::hertz_mindlin, &paper_grain);
+  else p.grain = paper_grain;
   p.wall = p.grain;
   p.wall.name = "wall";
   p.wall.friction = 0.0;  // frictionless rigid walls (PFC triaxial practice; physics.md §4.2)
@@ -235,22 +222,22 @@ ProtocolSpec load_protocol(const std::string& file) {
   if (auto t = root.table("output")) {
     const auto every = t->integer("every", 1000);
     if (every <= 0) t->fail("every", "must be > 0 steps");
-    p.output_every = static_cast<std::uint64_t>(every);
+    p.run.output_every = static_cast<std::uint64_t>(every);
     const auto check = t->integer("check_every", 10);
     if (check <= 0) t->fail("check_every", "must be > 0 steps");
-    p.check_every = static_cast<std::uint64_t>(check);
+    p.run.check_every = static_cast<std::uint64_t>(check);
     const auto vtk = t->integer("vtk_every", 0);
     if (vtk < 0) t->fail("vtk_every", "must be >= 0 steps (0 = no ParaView output)");
-    p.vtk_every = static_cast<std::uint64_t>(vtk);
+    p.run.vtk_every = static_cast<std::uint64_t>(vtk);
     const auto every_ck = t->integer("checkpoint_every", 200000);
     if (every_ck <= 0) t->fail("checkpoint_every", "must be > 0 steps");
-    p.checkpoint_every = static_cast<std::uint64_t>(every_ck);
-    p.checkpoint_minutes = t->number("checkpoint_minutes", 10.0);
-    t->require_positive("checkpoint_minutes", p.checkpoint_minutes);
-    p.checkpoints_kept = static_cast<int>(t->integer("checkpoints_kept", 3));
-    if (p.checkpoints_kept < 1) t->fail("checkpoints_kept", "must be >= 1");
-    p.progress_seconds = t->number("progress_seconds", 2.0);
-    t->require_positive("progress_seconds", p.progress_seconds);
+    p.run.checkpoint_every = static_cast<std::uint64_t>(every_ck);
+    p.run.checkpoint_minutes = t->number("checkpoint_minutes", 10.0);
+    t->require_positive("checkpoint_minutes", p.run.checkpoint_minutes);
+    p.run.checkpoints_kept = static_cast<int>(t->integer("checkpoints_kept", 3));
+    if (p.run.checkpoints_kept < 1) t->fail("checkpoints_kept", "must be >= 1");
+    p.run.progress_seconds = t->number("progress_seconds", 2.0);
+    t->require_positive("progress_seconds", p.run.progress_seconds);
     t->reject_unknown_keys();
   }
   root.reject_unknown_keys();

@@ -1,11 +1,12 @@
 #pragma once
-// The complete mechanical state of a DEM model as plain data (structure of arrays).
-// Everything the next step depends on lives here or in the neighbour list's history.
+// The particles of a DEM model as plain data (structure of arrays): with the neighbour list's
+// history and the walls, everything the next step depends on.
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "geometry/vec3.hpp"
+#include "model/material.hpp"
 
 namespace grainlab {
 
@@ -13,18 +14,6 @@ namespace grainlab {
 // (YADE's blockedDOFs "xyzXYZ"; PFC's "ball fix velocity" / "spin").
 enum BlockedDof : std::uint8_t {
   kBlockX = 1, kBlockY = 2, kBlockZ = 4, kBlockSpinX = 8, kBlockSpinY = 16, kBlockSpinZ = 32
-};
-
-struct Material {
-  std::string name;
-  double density = 2650.0;        // kg/m^3
-  double shear_modulus = 12e9;    // G, Pa (Hertz–Mindlin)
-  double poisson_ratio = 0.15;    // nu, (-1, 0.5)
-  double friction = 0.3;          // Coulomb coefficient mu
-  double restitution = 1.0;       // normal coefficient of restitution for the optional dashpot; 1 = no dashpot
-  double normal_stiffness = 0.0;  // k_n, N/m (linear law only)
-  double tangential_stiffness = 0.0;  // k_t, N/m (linear law only)
-  double youngs_modulus() const { return 2.0 * shear_modulus * (1.0 + poisson_ratio); }
 };
 
 // Spheres, one entry per array per particle.

@@ -1,0 +1,84 @@
+#include "lab/checkpoint.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fmt/format.h>
+
+namespace grainlab {
+
+namespace {
+
+void write_point(BinaryWriter& w, const StatePoint& p) {
+  w.pod<std::uint8_t>(p.found);
+  w.pod(p.time); w.pod(p.p); w.pod(p.q); w.pod(p.eta); w.pod(p.void_ratio); w.pod(p.coordination);
+  w.pod(p.axial_strain); w.pod(p.step);
+}
+
+StatePoint read_point(BinaryReader& r) {
+  StatePoint p;
+  p.found = r.pod<std::uint8_t>() != 0;
+  p.time = r.pod<double>(); p.p = r.pod<double>(); p.q = r.pod<double>(); p.eta = r.pod<double>();
+  p.void_ratio = r.pod<double>(); p.coordination = r.pod<double>(); p.axial_strain = r.pod<double>();
+  p.step = r.pod<std::uint64_t>();
+  return p;
+}
+
+}  // namespace
+
+void write_stage_state(BinaryWriter& w, const StageState& s) {
+  w.pod(s.start_time); w.pod(s.start_step); w.pod(s.start_height); w.pod(s.start_volume);
+  w.pod(s.references.mean_stress); w.pod(s.references.confining_stress); w.pod(s.references.held_q);
+  w.pod(s.references.mean_target);
+  w.pod(s.last_strain); w.pod(s.last_time);
+  w.pod<std::int32_t>(s.calm_checks); w.pod<std::int32_t>(s.negative_windows);
+  w.pod<std::uint8_t>(s.warned_inertia);
+  for (const StatePoint* p : {&s.start, &s.first_negative, &s.sustained, &s.run_start}) write_point(w, *p);
+}
+
+StageState read_stage_state(BinaryReader& r) {
+  StageState s;
+  s.start_time = r.pod<double>(); s.start_step = r.pod<std::uint64_t>();
+  s.start_height = r.pod<double>(); s.start_volume = r.pod<double>();
+  s.references.mean_stress = r.pod<double>(); s.references.confining_stress = r.pod<double>();
+  s.references.held_q = r.pod<double>(); s.references.mean_target = r.pod<double>();
+  s.last_strain = r.pod<double>(); s.last_time = r.pod<double>();
+  s.calm_checks = r.pod<std::int32_t>(); s.negative_windows = r.pod<std::int32_t>();
+  s.warned_inertia = r.pod<std::uint8_t>() != 0;
+  for (StatePoint* p : {&s.start, &s.first_negative, &s.sustained, &s.run_start}) *p = read_point(r);
+  return s;
+}
+
+void write_work_snapshot(BinaryWriter& w, const WorkSnapshot& s) {
+  w.vec(s.contact_key); w.vec(s.contact_force); w.vec(s.contact_branch);
+  w.vec(s.wall_key); w.vec(s.wall_force); w.vec(s.position); w.vec(s.resultant);
+  w.pod(s.time); w.pod(s.step);
+}
+
+WorkSnapshot read_work_snapshot(BinaryReader& r) {
+  WorkSnapshot s;
+  s.contact_key = r.vec<std::uint64_t>(); s.contact_force = r.vec<Vec3>(); s.contact_branch = r.vec<Vec3>();
+  s.wall_key = r.vec<std::uint64_t>(); s.wall_force = r.vec<Vec3>(); s.position = r.vec<Vec3>();
+  s.resultant = r.vec<Vec3>(); s.time = r.pod<double>(); s.step = r.pod<std::uint64_t>();
+  return s;
+}
+
+std::vector<std::string> checkpoints_newest_first(const std::string& dir) {
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/checkpoints", ec))
+    if (e.path().extension() == ".state") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end(), std::greater<>());  // step-NNNNNNNNNNNN.state: names sort by step
+  return files;
+}
+
+std::string checkpoint_path(const std::string& dir, std::uint64_t step) {
+  return fmt::format("{}/checkpoints/step-{:012d}.state", dir, step);
+}
+
+void prune_checkpoints(const std::string& dir, int kept) {
+  const auto files = checkpoints_newest_first(dir);
+  std::error_code ec;
+  for (std::size_t k = static_cast<std::size_t>(kept); k < files.size(); ++k) std::filesystem::remove(files[k], ec);
+}
+
+}  // namespace grainlab

@@ -1,0 +1,31 @@
+#pragma once
+// Checkpoints of a lab run: the model's state file (io/state_file.hpp) with a run block in its
+// extra part (the wing's state, the stage to continue with and its runtime, finished stages,
+// the second-order-work window start, the series size). Every field is written on its own,
+// with a version: the bytes depend on the values only, never on a compiler's struct layout.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/binary_io.hpp"
+#include "lab/stage_state.hpp"
+#include "measure/second_order_work.hpp"
+
+namespace grainlab {
+
+constexpr std::uint32_t kRunBlockVersion = 2;
+
+void write_stage_state(BinaryWriter& out, const StageState& state);
+StageState read_stage_state(BinaryReader& in);
+
+void write_work_snapshot(BinaryWriter& out, const WorkSnapshot& snapshot);
+WorkSnapshot read_work_snapshot(BinaryReader& in);
+
+// The checkpoint files of a run directory, newest first (names sort by step), and the name
+// of the one taken at `step`.
+std::vector<std::string> checkpoints_newest_first(const std::string& run_directory);
+std::string checkpoint_path(const std::string& run_directory, std::uint64_t step);
+// Removes all but the newest `kept`.
+void prune_checkpoints(const std::string& run_directory, int kept);
+
+}  // namespace grainlab

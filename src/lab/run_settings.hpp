@@ -1,0 +1,21 @@
+#pragma once
+// How a lab run records and guards itself, for every kind of test: series and ParaView
+// schedules, checkpoints, progress, the quasi-static check. From a protocol's [output] and
+// [simulation] tables (docs/protocol-reference.md).
+#include <cstdint>
+
+namespace grainlab {
+
+struct RunSettings {
+  std::uint64_t output_every = 1000;        // steps between series rows
+  std::uint64_t check_every = 10;           // steps between stop-condition checks
+  std::uint64_t vtk_every = 0;              // steps between ParaView snapshots (0 = none)
+  std::uint64_t checkpoint_every = 200000;  // steps between periodic checkpoints
+  double checkpoint_minutes = 10.0;         // ... or wall-clock minutes, whichever comes first
+  int checkpoints_kept = 3;
+  double progress_seconds = 2.0;            // wall-clock seconds between progress lines
+  double inertial_number_limit = 1e-3;      // quasi-static warning threshold (MiDi 2004)
+  int threads = 0;                          // 0 = OpenMP default
+};
+
+}  // namespace grainlab

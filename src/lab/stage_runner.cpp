@@ -1,0 +1,329 @@
+#include "lab/stage_runner.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+
+#include "io/state_file.hpp"
+#include "lab/checkpoint.hpp"
+#include "lab/instability.hpp"
+#include "measure/contact_stress.hpp"
+#include "util/interrupt.hpp"
+
+namespace grainlab {
+
+namespace {
+constexpr double kPa = 1e3;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+}  // namespace
+
+StageRunner::StageRunner(TestWing& wing, RunSettings settings, std::string run_directory, std::string protocol_file)
+    : wing_(wing), settings_(settings), dir_(std::move(run_directory)), protocol_file_(std::move(protocol_file)) {}
+
+StageRunner::~StageRunner() = default;
+
+StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, const StageControl& control,
+                                   const StageState* resume) {
+  Simulation& sim = wing_.model();
+  StageResult result;
+  result.name = stage.name;
+  result.type = stage_type_name(stage.type);
+  const auto start = Clock::now();
+  StageState state;
+  if (resume) {
+    state = *resume;
+  } else {
+    state.start_time = sim.time;
+    state.start_step = sim.step;
+    state.last_time = sim.time;
+    wing_.begin_stage(stage, state);
+  }
+  result.held_q = state.references.held_q;
+  const bool recording = series_ != nullptr;
+  double last_progress = 0.0;
+  std::uint64_t steps_this_session = 0;
+  for (;;) {
+    // Checkpoints (recorded stages only, not preparation): periodic, or on SIGINT/SIGTERM.
+    const int signal = interrupt_signal().load();
+    if (recording) {
+      const std::uint64_t done = sim.step - state.start_step;
+      const bool due = done > 0 && (done % settings_.checkpoint_every == 0 ||
+                                    seconds_since(last_checkpoint_) > 60.0 * settings_.checkpoint_minutes);
+      if (signal || due) {
+        const std::string path = write_checkpoint(index - 1, &state);
+        if (signal) throw Interrupted{signal, path};
+      }
+    } else if (signal) {
+      throw Interrupted{signal, ""};
+    }
+    wing_.drive(stage, state, control);  // the stage law's boundary motion
+    sim.advance();
+    ++steps_this_session;
+
+    if (sim.step % settings_.output_every == 0) {
+      if (const std::string problem = sim.check_health(); !problem.empty())
+        throw std::runtime_error(fmt::format("the simulation blew up at {} — stopped{}", problem,
+                                             recording ? "; the last good checkpoint is in " + dir_ + "/checkpoints" : ""));
+      if (recording) write_row(&stage, index, &state);
+    }
+    if (vtk_ && sim.step % settings_.vtk_every == 0) vtk_->write(sim);
+    if (!quiet && seconds_since(start) - last_progress > settings_.progress_seconds) {
+      last_progress = seconds_since(start);
+      print_progress(stage, state, wing_.sample(stage, state, control), last_progress, steps_this_session);
+    }
+    if ((sim.step - state.start_step) % settings_.check_every != 0) continue;
+    const StageSample sample = wing_.sample(stage, state, control);
+    const std::string reason = stop_reason(stage, state, sample, control.unbalanced_force_limit,
+                                           [&] { return unbalanced_force_ratio(sim); });
+    if (!reason.empty()) {
+      result.stop_reason = reason;
+      break;
+    }
+  }
+  if (!quiet && isatty(fileno(stdout))) fmt::print("\n");
+  // The state each stage ends in is always in the ParaView series.
+  if (vtk_ && sim.step % settings_.vtk_every != 0) vtk_->write(sim);
+  result.start = state.start;
+  result.first_negative = state.first_negative;
+  result.sustained = state.sustained;
+  result.steps = sim.step - state.start_step;
+  result.simulated_seconds = sim.time - state.start_time;
+  result.wall_seconds = seconds_since(start);
+  result.end = wing_.stage_end_summary();
+  if (series_) series_->flush();
+  return result;
+}
+
+// One series row with the second-order work of the window since the previous row, the
+// quasi-static check and the instability windows (physics.md §6.2).
+void StageRunner::write_row(const StageSpec* stage, std::size_t index, StageState* state) {
+  WorkWindow window;
+  WorkSnapshot now = take_work_snapshot(wing_.model());
+  if (have_snapshot_) {
+    window.valid = true;
+    window.work = second_order_work(last_snapshot_, now);
+    window.steps = now.step - last_snapshot_.step;
+  }
+  last_snapshot_ = std::move(now);
+  have_snapshot_ = true;
+  const SeriesRecord record = wing_.series_row(stage, index, state, window);
+  series_->row(record.csv);
+  if (!stage || stage->type == StageType::isotropic) return;
+  if (record.inertial_number > settings_.inertial_number_limit && !state->warned_inertia) {
+    const std::string w = fmt::format("stage '{}': inertial number I = {:.2e} exceeds the quasi-static limit {:.1e} "
+                                      "(reduce the strain rate)", stage->name, record.inertial_number,
+                                      settings_.inertial_number_limit);
+    warnings_.push_back(w);
+    if (!quiet) fmt::print(stderr, "warning: {}\n", w);
+    state->warned_inertia = true;
+  }
+  if (window.steps > 0) track_instability(*state, window.work.particle_scale, record.point);
+}
+
+void StageRunner::print_progress(const StageSpec& stage, const StageState& state, const StageSample& s,
+                                 double elapsed, std::uint64_t steps_this_session) {
+  const double done = stage_progress(stage, state, s);
+  const std::string eta = done > 0.001 ? fmt::format("ETA {:.0f} s", elapsed * (1 - done) / done) : "ETA n/a";
+  const double p = s.mean_stress, q = s.deviator_stress;
+  const std::string line = fmt::format(
+      "[{} {}] step {} t = {:.4e} s  eps_a = {:.4f} %  p' = {:.1f} kPa  q = {:.1f} kPa  eta = {:.3f}  "
+      "unbalanced {:.1e}  {:.0f} steps/s  {}",
+      stage_type_name(stage.type), stage.name, s.stage_steps, s.stage_time, 100 * s.stage_axial_strain, p / kPa,
+      q / kPa, p > 0 ? q / p : 0.0, unbalanced_force_ratio(wing_.model()), steps_this_session / elapsed, eta);
+  // A live line on a terminal, plain periodic lines otherwise (logs, pipes).
+  if (isatty(fileno(stdout))) fmt::print("\r{}\x1b[K", line);
+  else fmt::print("{}\n", line);
+  std::fflush(stdout);
+}
+
+void StageRunner::start_recording() {
+  const Simulation& sim = wing_.model();
+  series_ = std::make_unique<CsvWriter>(dir_ + "/series.csv", wing_.series_header());
+  if (settings_.vtk_every > 0) {
+    std::vector<Vec3> reference(sim.particles.size());
+    for (std::size_t i = 0; i < sim.particles.size(); ++i) reference[sim.particles.id[i]] = sim.particles.position[i];
+    vtk_ = std::make_unique<VtkSeries>(dir_, std::move(reference));
+    vtk_->write(sim);
+  }
+  write_row(nullptr, 0, nullptr);
+}
+
+int StageRunner::run_stages(const std::vector<StageSpec>& stages, const StageControl& control, std::size_t first,
+                            const StageState* runtime, Clock::time_point start) {
+  for (std::size_t i = first; i < stages.size(); ++i) {
+    const StageSpec& stage = stages[i];
+    if (!quiet) fmt::print("stage {}/{}: {} ({})\n", i + 1, stages.size(), stage.name, stage_type_name(stage.type));
+    stage_results_.push_back(run_stage(stage, i + 1, control, i == first ? runtime : nullptr));
+    const StageResult& r = stage_results_.back();
+    if (!quiet)
+      fmt::print("  end of {}: {} after {} steps ({:.2f} s wall): {}\n", stage.name, r.stop_reason, r.steps,
+                 r.wall_seconds, wing_.describe_state());
+    completed_.push_back(stage_json(r));
+    if (!stage.save_state.empty()) save_model_state(dir_ + "/" + stage.save_state);
+    write_summary(seconds_since(start));
+    write_checkpoint(i + 1, nullptr);  // at every stage end
+  }
+  series_->flush();
+  write_summary(seconds_since(start));
+  write_manifest(seconds_since(start));
+  return 0;
+}
+
+nlohmann::json StageRunner::stage_json(const StageResult& r) const {
+  auto onset = [&](const StatePoint& o) {
+    if (!o.found) return nlohmann::json();
+    return nlohmann::json{{"time_s", o.time},       {"step", o.step},
+                          {"p_kPa", o.p / kPa},     {"q_kPa", o.q / kPa},
+                          {"eta", o.eta},           {"void_ratio", o.void_ratio},
+                          {"coordination", o.coordination}, {"axial_strain", o.axial_strain}};
+  };
+  nlohmann::json j{{"name", r.name},
+                   {"start", onset(r.start)},
+                   {"instability", r.type == "isotropic" ? nlohmann::json()
+                                                          : nlohmann::json{{"first_negative", onset(r.first_negative)},
+                                                                           {"sustained", onset(r.sustained)}}},
+                   {"type", r.type},
+                   {"stop_reason", r.stop_reason},
+                   {"steps", r.steps},
+                   {"simulated_seconds", r.simulated_seconds},
+                   {"wall_seconds", r.wall_seconds},
+                   {"end", r.end}};
+  if (r.type == "csd") j["held_q_kPa"] = r.held_q / kPa;
+  return j;
+}
+
+void StageRunner::write_summary(double wall_seconds) const {
+  nlohmann::json s;
+  s["protocol"] = protocol_file_;
+  if (start_state_.empty()) s["preparation"] = preparation_report_;
+  else s["start_state"] = start_state_;
+  s["stages"] = completed_;
+  s["warnings"] = warnings_;
+  s["wall_seconds"] = wall_seconds;
+  write_json(dir_ + "/summary.json", s);
+}
+
+void StageRunner::write_manifest(double wall_seconds) const {
+  nlohmann::json m = manifest_base(protocol_file_, wing_.model());
+  m.update(wing_.manifest_fields());
+  m["wall_clock_s"] = wall_seconds;
+  write_json(dir_ + "/manifest.json", m);
+}
+
+void StageRunner::save_model_state(const std::string& path) const {
+  BinaryWriter lab;
+  wing_.write_lab_state(lab);
+  save_state(path, wing_.model(), lab.bytes());
+}
+
+void StageRunner::load_model_state(const std::string& path) {
+  std::vector<char> extra;
+  load_state(path, wing_.model(), extra);
+  BinaryReader in(extra.data(), extra.size());
+  wing_.read_lab_state(in);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Checkpoints (lab/checkpoint.hpp): the model state plus the run block, written atomically,
+// the last few kept.
+
+std::string StageRunner::write_checkpoint(std::size_t next_stage, const StageState* runtime) {
+  BinaryWriter w;
+  w.pod(kRunBlockVersion);
+  {
+    BinaryWriter lab;
+    wing_.write_lab_state(lab);
+    w.vec(lab.bytes());
+  }
+  w.pod<std::uint64_t>(next_stage);
+  w.pod<std::uint8_t>(runtime != nullptr);
+  if (runtime) write_stage_state(w, *runtime);
+  w.str(nlohmann::json(completed_).dump());
+  w.str(nlohmann::json(warnings_).dump());
+  w.str(preparation_report_.dump());
+  w.pod<std::uint8_t>(have_snapshot_);
+  write_work_snapshot(w, last_snapshot_);
+  {
+    BinaryWriter rows;
+    wing_.write_series_state(rows);
+    w.vec(rows.bytes());
+  }
+  w.pod<std::uint64_t>(series_->bytes_written());
+  w.pod<std::uint8_t>(vtk_ != nullptr);
+  if (vtk_) {
+    w.vec(vtk_->reference());
+    std::vector<double> times;
+    std::vector<std::int32_t> indices;
+    for (const auto& [t, i] : vtk_->snapshots()) times.push_back(t), indices.push_back(i);
+    w.vec(times);
+    w.vec(indices);
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir_ + "/checkpoints", ec);
+  const std::string path = checkpoint_path(dir_, wing_.model().step);
+  save_state(path, wing_.model(), w.bytes());
+  prune_checkpoints(dir_, settings_.checkpoints_kept);
+  last_checkpoint_ = Clock::now();
+  return path;
+}
+
+std::size_t StageRunner::restore_run_block(const std::vector<char>& block, std::optional<StageState>& runtime) {
+  BinaryReader r(block.data(), block.size());
+  if (const auto version = r.pod<std::uint32_t>(); version != kRunBlockVersion)
+    throw std::runtime_error(fmt::format("checkpoint run block version {} is not supported (this grainlab reads "
+                                         "version {})", version, kRunBlockVersion));
+  {
+    const std::vector<char> lab = r.vec<char>();
+    BinaryReader in(lab.data(), lab.size());
+    wing_.read_lab_state(in);
+  }
+  const auto next_stage = static_cast<std::size_t>(r.pod<std::uint64_t>());
+  runtime.reset();
+  if (r.pod<std::uint8_t>()) runtime = read_stage_state(r);
+  completed_ = nlohmann::json::parse(r.str()).get<std::vector<nlohmann::json>>();
+  warnings_ = nlohmann::json::parse(r.str()).get<std::vector<std::string>>();
+  preparation_report_ = nlohmann::json::parse(r.str());
+  have_snapshot_ = r.pod<std::uint8_t>() != 0;
+  last_snapshot_ = read_work_snapshot(r);
+  {
+    const std::vector<char> rows = r.vec<char>();
+    BinaryReader in(rows.data(), rows.size());
+    wing_.read_series_state(in);
+  }
+  checkpoint_series_bytes_ = r.pod<std::uint64_t>();
+  if (r.pod<std::uint8_t>()) {
+    std::vector<Vec3> reference = r.vec<Vec3>();
+    const auto times = r.vec<double>();
+    const auto indices = r.vec<std::int32_t>();
+    std::vector<std::pair<double, int>> snapshots;
+    for (std::size_t k = 0; k < times.size() && k < indices.size(); ++k) snapshots.push_back({times[k], indices[k]});
+    vtk_ = std::make_unique<VtkSeries>(dir_, std::move(reference));
+    vtk_->set_snapshots(std::move(snapshots));
+  }
+  return next_stage;
+}
+
+std::size_t StageRunner::resume_from_checkpoint(std::optional<StageState>& runtime) {
+  const auto files = checkpoints_newest_first(dir_);
+  if (files.empty()) throw std::runtime_error(fmt::format("{}: no checkpoint to resume from", dir_));
+  for (const std::string& file : files) {
+    std::size_t next_stage = 0;
+    try {
+      std::vector<char> block;
+      load_state(file, wing_.model(), block);
+      next_stage = restore_run_block(block, runtime);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "warning: {}; trying an older checkpoint\n", e.what());
+      continue;
+    }
+    series_ = CsvWriter::resume(dir_ + "/series.csv", checkpoint_series_bytes_);
+    if (!quiet)
+      fmt::print("resuming {} from {} (step {}, stage {})\n", dir_, file, wing_.model().step, next_stage + 1);
+    return next_stage;
+  }
+  throw std::runtime_error(fmt::format("{}: no valid checkpoint (all {} unreadable)", dir_, files.size()));
+}
+
+}  // namespace grainlab

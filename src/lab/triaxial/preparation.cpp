@@ -1,0 +1,294 @@
+#include "lab/triaxial/preparation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "integrate/time_step.hpp"
+#include "io/toml_reader.hpp"
+#include "measure/anisotropy.hpp"
+
+namespace grainlab {
+
+namespace {
+constexpr double kPa = 1e3;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+}  // namespace
+
+SpecimenPlan plan_specimen(const ProtocolSpec& spec, Random& random) {
+  const SpecimenSpec& s = *spec.specimen;
+  const double void_ratio_for_size = s.target_void_ratio.value_or(0.6);
+  SpecimenPlan plan;
+  std::vector<double>& diameters = plan.diameters;
+  if (s.particle_count > 0) {
+    diameters = s.grading.sample(s.particle_count, random);
+  } else {
+    const double volume = M_PI / 4 * s.diameter * s.diameter * s.height_to_diameter * s.diameter;
+    const double solid = volume / (1 + void_ratio_for_size);
+    double sum = 0.0;
+    while (sum < solid) {
+      const double d = s.grading.sample(1, random)[0];
+      diameters.push_back(d);
+      sum += M_PI / 6 * d * d * d;
+    }
+  }
+  std::sort(diameters.begin(), diameters.end(), std::greater<>());
+  double solid_volume = 0.0, diameter_sum = 0.0;
+  for (double d : diameters) solid_volume += M_PI / 6 * d * d * d, diameter_sum += d;
+  plan.solid_volume = solid_volume;
+  plan.d_max = diameters.front();
+  plan.d_min = diameters.back();
+  plan.d_mean = diameter_sum / diameters.size();
+  // Specimen at p'0: pi/4 D^2 (H/D) D = V_s (1 + e).
+  plan.diameter = std::cbrt(4 * solid_volume * (1 + void_ratio_for_size) / (M_PI * s.height_to_diameter));
+  plan.height = s.height_to_diameter * plan.diameter;
+  plan.diameter_ratio = plan.diameter / plan.d_max;
+  // A fraction of the Rayleigh step of the smallest sphere drawn (physics.md §3.1), scaled density.
+  plan.time_step = spec.time_step_factor * rayleigh_time_step(0.5 * plan.d_min, spec.grain.density * spec.density_scaling,
+                                                              spec.grain.shear_modulus, spec.grain.poisson_ratio);
+  return plan;
+}
+
+SpecimenPreparation::SpecimenPreparation(const ProtocolSpec& spec, TriaxialWing& wing, StageRunner& runner, bool quiet)
+    : spec_(spec), wing_(wing), runner_(runner), sim(wing.sim), lab(wing.lab), quiet_(quiet) {}
+
+nlohmann::json SpecimenPreparation::run() {
+  const SpecimenSpec& s = *spec_.specimen;
+  const auto start = Clock::now();
+  Random random{s.seed};
+  const double void_ratio_for_size = s.target_void_ratio.value_or(0.6);
+
+  // 1. Particle sizes from the grading curve, and the specimen they make.
+  const SpecimenPlan plan = plan_specimen(spec_, random);
+  const std::vector<double>& diameters = plan.diameters;
+  const double d_max = plan.d_max, d_min = plan.d_min, diameter = plan.diameter, ratio = plan.diameter_ratio;
+  lab.mean_diameter = plan.d_mean;
+  lab.max_diameter = d_max;
+  if (ratio < s.min_diameter_ratio && !s.allow_small_diameter_ratio)
+    throw ConfigError(fmt::format(
+        "{}: key 'specimen.{}': the specimen diameter would be {:.3f} mm = {:.2f} d_max (d_max = {:.3f} mm), below the "
+        "criterion D/d_max >= {} (Head 1994, the paper); use more particles or a narrower grading, or set "
+        "specimen.allow_small_diameter_ratio = true",
+        spec_.file, s.particle_count > 0 ? "particles" : "diameter_mm", diameter * 1e3, ratio, d_max * 1e3,
+        s.min_diameter_ratio));
+  nlohmann::json report;
+  report["particles"] = diameters.size();
+  report["diameter_ratio_D_over_dmax"] = ratio;
+  report["d_max_m"] = d_max;
+  report["d_min_m"] = d_min;
+  report["d_mean_m"] = lab.mean_diameter;
+
+  // 2. Random non-overlapping cloud: full-size solid fraction 0.5 in the container, particles
+  //    placed at 0.8 of their size (solid fraction 0.26), then the cloud and the container are
+  //    compressed affinely to full size (equivalent to PFC's radius expansion), frictionless.
+  const double phi_target = 1.0 / (1.0 + void_ratio_for_size);
+  const double scale_loose = std::cbrt(phi_target / 0.5);
+  const double placement_scale = 1.25;
+  const double radius_c = 0.5 * diameter * scale_loose * placement_scale;
+  const double height_c = s.height_to_diameter * diameter * scale_loose * placement_scale;
+
+  sim = Simulation{};
+  Material prep_grain = spec_.grain;
+  prep_grain.friction = 0.0;
+  sim.materials = {prep_grain, spec_.wall};
+  lab.grain_friction = spec_.grain.friction;
+  lab.density_scaling = spec_.density_scaling;
+  lab.cell = TriaxialCell::create(sim, radius_c, 0.0, height_c, 1);
+  {
+    // Uniform grid for the overlap test; cell edge = d_max.
+    const int nxy = std::max(1, static_cast<int>(2 * radius_c / d_max));
+    const int nz = std::max(1, static_cast<int>(height_c / d_max));
+    std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(nxy) * nxy * nz);
+    auto cell_of = [&](const Vec3& x, int& i, int& j, int& k) {
+      i = std::clamp(static_cast<int>((x.x + radius_c) / (2 * radius_c) * nxy), 0, nxy - 1);
+      j = std::clamp(static_cast<int>((x.y + radius_c) / (2 * radius_c) * nxy), 0, nxy - 1);
+      k = std::clamp(static_cast<int>(x.z / height_c * nz), 0, nz - 1);
+    };
+    for (double d : diameters) {
+      const double r = 0.5 * d;
+      bool placed = false;
+      for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
+        const double rx = (2 * random.uniform() - 1) * (radius_c - r), ry = (2 * random.uniform() - 1) * (radius_c - r);
+        if (rx * rx + ry * ry > (radius_c - r) * (radius_c - r)) continue;
+        const Vec3 x{rx, ry, r + random.uniform() * (height_c - 2 * r)};
+        int ci, cj, ck;
+        cell_of(x, ci, cj, ck);
+        bool free = true;
+        for (int k = std::max(0, ck - 1); k <= std::min(nz - 1, ck + 1) && free; ++k)
+          for (int j = std::max(0, cj - 1); j <= std::min(nxy - 1, cj + 1) && free; ++j)
+            for (int i = std::max(0, ci - 1); i <= std::min(nxy - 1, ci + 1) && free; ++i)
+              for (std::uint32_t q : grid[(static_cast<std::size_t>(k) * nxy + j) * nxy + i]) {
+                const double reach = r + sim.particles.radius[q];
+                if (norm2(sim.particles.position[q] - x) < reach * reach) { free = false; break; }
+              }
+        if (!free) continue;
+        grid[(static_cast<std::size_t>(ck) * nxy + cj) * nxy + ci].push_back(static_cast<std::uint32_t>(sim.particles.size()));
+        sim.particles.add(x, r, {}, {}, 0, spec_.grain.density);
+        placed = true;
+      }
+      if (!placed) throw std::runtime_error("specimen generation: could not place a particle without overlap");
+    }
+  }
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) {  // density (mass) scaling, off by default
+    sim.particles.mass[i] *= spec_.density_scaling;
+    sim.particles.inertia[i] *= spec_.density_scaling;
+  }
+  sim.settings.time_step = plan.time_step;
+  sim.settings.local_damping = spec_.local_damping;
+  sim.settings.skin = 0.2 * (0.5 * d_min);
+  sim.settings.threads = spec_.run.threads;
+  sim.initialize();
+
+  // Affine compression of the cloud and the container by 1/placement_scale.
+  const std::uint64_t growth_steps = s.growth_steps;
+  const double factor_per_step = std::pow(1.0 / placement_scale, 1.0 / static_cast<double>(growth_steps));
+  for (std::uint64_t k = 0; k < growth_steps; ++k) {
+    const double z_mid = 0.5 * (sim.walls[lab.cell.bottom].point.z + sim.walls[lab.cell.top].point.z);
+    for (Vec3& x : sim.particles.position) {
+      x.x *= factor_per_step;
+      x.y *= factor_per_step;
+      x.z = z_mid + (x.z - z_mid) * factor_per_step;
+    }
+    const double dt = sim.settings.time_step;
+    const double half_height = 0.5 * lab.cell.height(sim);
+    sim.walls[lab.cell.bottom].normal_velocity = half_height * (1 - factor_per_step) / dt;
+    sim.walls[lab.cell.top].normal_velocity = half_height * (1 - factor_per_step) / dt;
+    sim.walls[lab.cell.lateral].radius_rate = -lab.cell.radius(sim) * (1 - factor_per_step) / dt;
+    sim.advance();
+  }
+  for (Wall& w : sim.walls) w.normal_velocity = w.radius_rate = 0.0;
+  const Simulation grown = sim;
+  const std::uint64_t growth_total = sim.step;
+
+  // 3. Isotropic compaction to p'0 with a compaction friction; friction search for a target e0.
+  auto e_of = [&](const PreparationTrial& t) { return s.target_is_interior ? t.void_ratio_interior : t.void_ratio_chamber; };
+  Simulation best;
+  PreparationTrial best_trial{};
+  double best_error = INFINITY;
+  auto trial = [&](double friction) {
+    Simulation result;
+    PreparationTrial t{};
+    compaction_trial(grown, friction, result, t);
+    trials.push_back(t);
+    if (!quiet_)
+      fmt::print("  compaction trial {}: friction {:.4f} -> e = {:.4f} (chamber), {:.4f} (interior), {} steps, {:.1f} s\n",
+                  trials.size(), friction, t.void_ratio_chamber, t.void_ratio_interior, t.steps, t.wall_seconds);
+    const double error = s.target_void_ratio ? std::abs(e_of(t) - *s.target_void_ratio) : 0.0;
+    if (error < best_error) best_error = error, best = result, best_trial = t;
+    return e_of(t);
+  };
+  if (!s.target_void_ratio) {
+    trial(s.compaction_friction.value_or(spec_.grain.friction));
+  } else {
+    const double target = *s.target_void_ratio, tol = s.void_ratio_tolerance;
+    double mu_lo = 0.0, mu_hi = spec_.grain.friction;
+    double e_lo = trial(mu_lo);  // densest this preparer reaches
+    if (std::abs(e_lo - target) > tol) {
+      if (target < e_lo)
+        throw ConfigError(fmt::format(
+            "{}: key 'specimen.target_void_ratio': e0 = {} is not reachable: the densest specimen (frictionless "
+            "compaction) has e = {:.4f} ({} void ratio) at p'0 = {} kPa",
+            spec_.file, target, e_lo, s.target_is_interior ? "interior" : "chamber", s.confining_stress / kPa));
+      double e_hi = trial(mu_hi);  // loosest: compaction at the test friction
+      if (std::abs(e_hi - target) > tol) {
+        if (target > e_hi)
+          throw ConfigError(fmt::format(
+              "{}: key 'specimen.target_void_ratio': e0 = {} is not reachable: the loosest specimen (compaction at the "
+              "test friction {}) has e = {:.4f} at p'0 = {} kPa",
+              spec_.file, target, mu_hi, e_hi, s.confining_stress / kPa));
+        // Regula falsi (Illinois variant) on e(mu) = target.
+        int side = 0;
+        bool reached = false;
+        while (static_cast<int>(trials.size()) < s.max_trials) {
+          const double mu = mu_lo + (target - e_lo) * (mu_hi - mu_lo) / (e_hi - e_lo);
+          const double e = trial(mu);
+          if (std::abs(e - target) <= tol) { reached = true; break; }
+          if (e < target) {
+            mu_lo = mu, e_lo = e;
+            if (side == -1) e_hi = target + 0.5 * (e_hi - target);
+            side = -1;
+          } else {
+            mu_hi = mu, e_hi = e;
+            if (side == 1) e_lo = target + 0.5 * (e_lo - target);
+            side = 1;
+          }
+        }
+        if (!reached)
+          throw ConfigError(fmt::format(
+              "{}: key 'specimen.target_void_ratio': e0 = {} not reached within max_trials = {} (closest e = {:.4f} "
+              "at compaction friction {:.4f}); raise specimen.max_trials or void_ratio_tolerance",
+              spec_.file, target, s.max_trials, e_of(best_trial), best_trial.compaction_friction));
+      }
+    }
+  }
+  sim = std::move(best);
+  lab.reference_height = lab.cell.height(sim);
+  lab.reference_radius = lab.cell.radius(sim);
+  lab.random_state = random.state;
+  const TriaxialMeasures m = wing_.measure();
+  const Anisotropy fabric = measure_anisotropy(sim, m.stress_contacts);
+  report["growth_steps"] = growth_total;
+  report["time_step_s"] = sim.settings.time_step;
+  report["trials"] = nlohmann::json::array();
+  for (const auto& t : trials)
+    report["trials"].push_back({{"compaction_friction", t.compaction_friction},
+                                             {"void_ratio_chamber", t.void_ratio_chamber},
+                                             {"void_ratio_interior", t.void_ratio_interior},
+                                             {"steps", t.steps},
+                                             {"wall_seconds", t.wall_seconds}});
+  report["compaction_friction"] = best_trial.compaction_friction;
+  report["void_ratio_chamber"] = m.void_ratio_chamber;
+  report["void_ratio_interior"] = m.void_ratio_interior;
+  report["target_void_ratio"] = s.target_void_ratio ? nlohmann::json(*s.target_void_ratio) : nlohmann::json();
+  report["target_definition"] = s.target_is_interior ? "interior" : "chamber";
+  report["deviatoric_fabric"] = fabric.fabric_deviatoric;
+  report["p_walls_kPa"] = m.walls.mean / kPa;
+  report["p_contacts_kPa"] = m.contacts.mean / kPa;
+  report["p_all_contacts_kPa"] = m.all_contacts.mean / kPa;
+  report["coordination"] = m.coordination;
+  report["specimen_diameter_m"] = 2 * m.radius;
+  report["specimen_height_m"] = m.height;
+  report["wall_seconds"] = seconds_since(start);
+  if (!quiet_)
+    fmt::print("prepared: {} particles, D = {:.3f} mm, H = {:.3f} mm, e0 = {:.4f} (chamber) / {:.4f} (interior), "
+               "p' = {:.1f} kPa (walls), Phi_d = {:.4f}, {} trials, {:.1f} s\n",
+               sim.particles.size(), 2e3 * m.radius, 1e3 * m.height, m.void_ratio_chamber, m.void_ratio_interior,
+               m.walls.mean / kPa, fabric.fabric_deviatoric, trials.size(), seconds_since(start));
+  return report;
+}
+
+void SpecimenPreparation::compaction_trial(const Simulation& grown, double friction, Simulation& out,
+                                           PreparationTrial& trial) {
+  const auto start = Clock::now();
+  Simulation keep = std::move(sim);
+  sim = grown;
+  const std::uint64_t step0 = sim.step;
+  sim.materials[0].friction = friction;
+  sim.refresh_contact_properties();
+  sim.settings.local_damping = spec_.specimen->compaction_damping;
+  // Compaction to p'0 at the reduced friction, with the preparation servo and a looser
+  // equilibrium criterion; then the test friction restored and the specimen re-equilibrated
+  // under the same stress (the usual practice).
+  StageSpec compaction;
+  compaction.name = "compaction";
+  compaction.type = StageType::isotropic;
+  compaction.mean_stress = spec_.specimen->confining_stress;
+  compaction.stop.equilibrium = true;
+  StageControl control;
+  control.servo = spec_.preparation_servo;
+  control.stress_tolerance = spec_.specimen->stress_tolerance;
+  control.unbalanced_force_limit = spec_.specimen->compaction_unbalanced_force_limit;
+  runner_.run_stage(compaction, 0, control);
+  sim.materials[0].friction = lab.grain_friction;
+  sim.refresh_contact_properties();
+  sim.settings.local_damping = spec_.local_damping;
+  compaction.name = "re-equilibration";
+  control.unbalanced_force_limit = spec_.specimen->unbalanced_force_limit;
+  runner_.run_stage(compaction, 0, control);
+  const TriaxialMeasures m = wing_.measure();
+  trial = {friction, m.void_ratio_chamber, m.void_ratio_interior, sim.step - step0, seconds_since(start)};
+  out = std::move(sim);
+  sim = std::move(keep);
+}
+
+}  // namespace grainlab

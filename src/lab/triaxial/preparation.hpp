@@ -1,0 +1,51 @@
+#pragma once
+// Specimen preparation in the triaxial cell (physics.md §4.2, §4.3): particle sizes from the
+// grading curve, a random non-overlapping cloud grown affinely to full size, isotropic
+// compaction to p'0 at a reduced friction (a friction search for a target e0, regula falsi),
+// then re-equilibration at the test friction. The compaction stages run on the stage runner.
+#include <cstdint>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "lab/stage_runner.hpp"
+#include "lab/triaxial/triaxial_wing.hpp"
+
+namespace grainlab {
+
+// The sizes a specimen spec draws and the specimen they make at the target void ratio: what
+// the preparation uses and what `grainlab check` reports, from the same draw.
+struct SpecimenPlan {
+  std::vector<double> diameters;  // m, descending
+  double solid_volume = 0;        // m^3
+  double d_max = 0, d_min = 0, d_mean = 0;  // m
+  double diameter = 0, height = 0;          // m, at p'0 and the target e0 (0.6 without one)
+  double diameter_ratio = 0;                // D / d_max
+  double time_step = 0;                     // s
+};
+SpecimenPlan plan_specimen(const ProtocolSpec& spec, Random& random);
+
+struct PreparationTrial {
+  double compaction_friction, void_ratio_chamber, void_ratio_interior;
+  std::uint64_t steps;
+  double wall_seconds;
+};
+
+class SpecimenPreparation {
+ public:
+  SpecimenPreparation(const ProtocolSpec& spec, TriaxialWing& wing, StageRunner& runner, bool quiet);
+  // Prepares the wing's model and lab state; returns the preparation report (summary.json).
+  nlohmann::json run();
+  std::vector<PreparationTrial> trials;
+
+ private:
+  void compaction_trial(const Simulation& grown, double friction, Simulation& out, PreparationTrial& trial);
+  const ProtocolSpec& spec_;
+  TriaxialWing& wing_;
+  StageRunner& runner_;
+  Simulation& sim;
+  LabState& lab;
+  bool quiet_;
+};
+
+}  // namespace grainlab

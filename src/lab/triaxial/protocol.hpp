@@ -1,0 +1,57 @@
+#pragma once
+// A triaxial test protocol (the cylinder wing): material, specimen (or a saved state to start from), servo and
+// output settings, and an ordered list of stages with stop conditions. Read from TOML; every
+// key is documented in docs/protocol-reference.md.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/servo.hpp"
+#include "lab/psd.hpp"
+#include "lab/run_settings.hpp"
+#include "lab/stage.hpp"
+#include "model/material.hpp"
+
+namespace grainlab {
+
+struct SpecimenSpec {
+  std::size_t particle_count = 0;           // or diameter
+  double diameter = 0.0;                    // m
+  double height_to_diameter = 2.0;
+  GradingCurve grading = GradingCurve::toyoura_like();
+  double min_diameter_ratio = 10.0;         // D / d_max criterion (Head 1994, the paper)
+  bool allow_small_diameter_ratio = false;
+  std::uint64_t seed = 1;
+  double confining_stress = 200e3;          // Pa, p'0 of the isotropic consolidation
+  std::optional<double> target_void_ratio;  // e0 at p'0
+  bool target_is_interior = false;          // which void ratio the target refers to
+  double void_ratio_tolerance = 0.003;
+  std::optional<double> compaction_friction;  // used as is when no target is given
+  int max_trials = 8;
+  std::uint64_t growth_steps = 4000;        // radius expansion of the random cloud
+  double stress_tolerance = 0.005;          // equilibrium: |sigma - target| / target
+  double unbalanced_force_limit = 0.01;     // equilibrium: mean unbalanced force / mean contact force
+  double compaction_unbalanced_force_limit = 0.05;  // the same while compacting at the reduced friction
+  double compaction_damping = 0.7;          // local damping while compacting (PFC's default 0.7); the test value after
+};
+
+struct ProtocolSpec {
+  std::string file;
+  Material grain, wall;
+  double time_step_factor = 0.25;           // x Rayleigh step of the smallest particle
+  double local_damping = 0.1;               // the paper's value
+  double density_scaling = 1.0;             // mass multiplier (off = 1)
+  ServoSettings servo;
+  ServoSettings preparation_servo{0.5, 100.0};
+  std::optional<SpecimenSpec> specimen;     // prepare a new specimen ...
+  std::string start_state;                  // ... or start from a saved state
+  std::vector<StageSpec> stages;
+  RunSettings run;                          // series, checkpoints, progress, threads, quasi-static limit
+  // How the protocol's stages are controlled: its servo and equilibrium criterion.
+  StageControl stage_control() const;
+};
+
+// Reads and validates; throws ConfigError with file, line, key and reason.
+ProtocolSpec load_protocol(const std::string& file);
+
+}  // namespace grainlab
