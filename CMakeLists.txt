@@ -37,6 +37,7 @@ add_library(grainlab_core
   src/integrate/leapfrog.cpp
   src/integrate/time_step.cpp
   src/engine/simulation.cpp
+  src/engine/model_changes.cpp
   src/io/scene_loader.cpp
   src/io/toml_reader.cpp
   src/io/run_output.cpp

@@ -39,7 +39,7 @@ void BM_PairForces(benchmark::State& state) {
   CrossPairForces cross;
   for (auto _ : state) {
     accumulate_pair_forces(sim.particles, sim.pair_properties(), sim.settings.contact_law, sim.settings.time_step,
-                           sim.neighbors, cross);
+                           sim.neighbors, cross, sim.settings.threads);
     benchmark::ClobberMemory();
   }
   set_counters(state, sim);
@@ -53,7 +53,8 @@ void BM_NeighborBuild(benchmark::State& state) {
   Simulation& sim = workload();
   NeighborList list = sim.neighbors;
   for (auto _ : state) {
-    list.build(sim.particles.position, sim.particles.radius, sim.settings.skin, sim.settings.periodic);
+    list.build(sim.particles.position, sim.particles.radius, sim.settings.skin, sim.settings.periodic,
+               sim.settings.threads);
     benchmark::DoNotOptimize(list.partner.data());
   }
   set_counters(state, sim);
@@ -79,7 +80,8 @@ void BM_Integrator(benchmark::State& state) {
   Particles particles = sim.particles;
   const PeriodicBox box = *sim.settings.periodic;
   for (auto _ : state) {
-    integrate_leapfrog(particles, sim.settings.time_step, sim.settings.local_damping, sim.settings.gravity, &box);
+    integrate_leapfrog(particles, sim.settings.time_step, sim.settings.local_damping, sim.settings.gravity, &box,
+                       sim.settings.threads);
     benchmark::ClobberMemory();
   }
   set_counters(state, sim);

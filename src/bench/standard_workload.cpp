@@ -1,8 +1,8 @@
 #include "bench/standard_workload.hpp"
 
-#include <omp.h>
-
 #include <chrono>
+
+#include "util/parallel.hpp"
 
 namespace grainlab {
 
@@ -42,7 +42,9 @@ BenchmarkResult run_benchmark(Simulation& sim, std::uint64_t warmup, std::uint64
   r.particles = sim.particles.size();
   r.contacts_per_particle = r.particles ? 2.0 * double(sim.contact_count()) / double(r.particles) : 0.0;
   r.steps = steps;
-  r.threads = omp_get_max_threads();
+  // The team size the model's loops ran with (Settings::threads, or the OpenMP default for 0),
+  // not the process-wide setting, which the engine no longer changes.
+  r.threads = team_size(sim.settings.threads);
   r.rebuilds = sim.neighbors.build_count - builds_before;
   r.listed_pairs = sim.neighbors.pair_count();
   r.cross_pairs = sim.neighbors.cross_pair_count();

@@ -29,7 +29,7 @@ struct BenchmarkResult {
   std::size_t particles = 0;
   double contacts_per_particle = 0.0;  // 2 x touching pairs / particles, at the end
   std::uint64_t steps = 0;             // timed steps
-  int threads = 0;
+  int threads = 0;                     // team size of the model's loops (Settings::threads; 0: OpenMP default)
   std::uint64_t rebuilds = 0;          // neighbour rebuilds during the timed steps
   std::size_t listed_pairs = 0;        // Verlet list pairs at the end
   std::size_t cross_pairs = 0;         // of which cross the fixed force blocks (deferred sums)

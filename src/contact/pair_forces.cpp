@@ -133,7 +133,7 @@ void resolve_batch(PairBatch& __restrict b, int count, double dt, const ContactP
 
 template <class Law, bool Dashpot, bool Periodic, bool Uniform>
 void accumulate(Particles& particles, const ContactPropertyTable& table, double dt, NeighborList& list,
-                CrossPairForces& deferred) {
+                CrossPairForces& deferred, int threads) {
   const std::size_t n = particles.size();
   const ParticleView p(particles);
   Vec3* __restrict force = particles.force.data();
@@ -216,7 +216,7 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
   };
   const std::size_t blocks = list.block_count();
   if (blocks > 1 && n >= kParallelThreshold) {
-#pragma omp parallel
+#pragma omp parallel num_threads(team_size(threads))
     {
       PairBatch batch;
 #pragma omp for schedule(static)  // contiguous blocks per thread, as the particle loops (util/parallel.hpp)
@@ -231,7 +231,7 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
   const std::uint32_t* __restrict cross_start = list.cross_start.data();
   const std::uint32_t* __restrict cross_slot = list.cross_slot.data();
   const Vec3* __restrict applied = particles.applied_force.data();
-  for_each_index(n, [=](std::size_t q) {
+  for_each_index(n, threads, [=](std::size_t q) {
     Vec3 f = force[q], t = torque[q];
     for (std::uint32_t c = cross_start[q]; c < cross_start[q + 1]; ++c) {
       f += deferred_force[cross_slot[c]];
@@ -244,10 +244,10 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
 
 template <class Law, bool Dashpot, bool Periodic>
 void evaluate(const Particles& particles, const ContactPropertyTable& table, const NeighborList& list,
-              PairContactResults& out) {
+              PairContactResults& out, int threads) {
   const ParticleView p(particles);
   const PeriodicBox box = list.periodic_box.value_or(PeriodicBox{});
-  for_each_index(particles.size(), [&](std::size_t i) {
+  for_each_index(particles.size(), threads, [&](std::size_t i) {
     for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
       const std::uint32_t j = list.partner[k];
       PairKinematics c;
@@ -295,22 +295,22 @@ void dispatch(ContactLaw law, bool dashpot, bool periodic, F&& f) {
 }  // namespace
 
 void accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,
-                            NeighborList& list, CrossPairForces& cross_forces) {
+                            NeighborList& list, CrossPairForces& cross_forces, int threads) {
   cross_forces.resize(list.cross_pair_count());
   bool uniform = true;  // one set of contact properties for every pair (one material)
   for (const ContactProperties& c : table.pair)
     uniform = uniform && std::memcmp(&c, &table.pair.front(), sizeof(ContactProperties)) == 0;
   dispatch(law, has_dashpot(table), list.periodic_box.has_value(), [&]<class Law, bool D, bool P>() {
-    if (uniform) accumulate<Law, D, P, true>(particles, table, shear_dt, list, cross_forces);
-    else accumulate<Law, D, P, false>(particles, table, shear_dt, list, cross_forces);
+    if (uniform) accumulate<Law, D, P, true>(particles, table, shear_dt, list, cross_forces, threads);
+    else accumulate<Law, D, P, false>(particles, table, shear_dt, list, cross_forces, threads);
   });
 }
 
 void evaluate_pair_contacts(const Particles& particles, const ContactPropertyTable& table, ContactLaw law,
-                            const NeighborList& list, PairContactResults& out) {
+                            const NeighborList& list, PairContactResults& out, int threads) {
   out.resize(list.pair_count());
   dispatch(law, has_dashpot(table), list.periodic_box.has_value(), [&]<class Law, bool D, bool P>() {
-    evaluate<Law, D, P>(particles, table, list, out);
+    evaluate<Law, D, P>(particles, table, list, out, threads);
   });
 }
 

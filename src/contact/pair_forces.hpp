@@ -44,12 +44,13 @@ struct CrossPairForces {
 // ("cross pairs") are stored per slot and added to it last, in ascending first member. Blocks
 // are independent and run in parallel; LAMMPS' and YADE's per-thread force arrays reduce in
 // thread order instead, which is why their results change with the thread count.
+// `threads`: OpenMP threads of the block loop (Settings::threads; 0 = OpenMP default).
 void accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,
-                            NeighborList& list, CrossPairForces& cross);
+                            NeighborList& list, CrossPairForces& cross, int threads);
 
 // Per-pair results for the configuration and the tangential history as they are now, without
-// changing the history.
+// changing the history. `threads` as above.
 void evaluate_pair_contacts(const Particles& particles, const ContactPropertyTable& table, ContactLaw law,
-                            const NeighborList& list, PairContactResults& out);
+                            const NeighborList& list, PairContactResults& out, int threads);
 
 }  // namespace grainlab

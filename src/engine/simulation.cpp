@@ -1,7 +1,5 @@
 #include "engine/simulation.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -56,23 +54,14 @@ void Particles::resize(std::size_t n) {
 
 const PairContactResults& Simulation::pair_results() const {
   if (!pair_results_valid_) {
-    evaluate_pair_contacts(particles, pair_table_, settings.contact_law, neighbors, pair_results_);
+    require_current_tables("pair_results");
+    evaluate_pair_contacts(particles, pair_table_, settings.contact_law, neighbors, pair_results_, settings.threads);
     pair_results_valid_ = true;
   }
   return pair_results_;
 }
 
-void Simulation::refresh_contact_properties() {
-  pair_table_.build(materials);
-  wall_table_.resize(walls.size() * materials.size());
-  for (std::size_t w = 0; w < walls.size(); ++w)
-    for (std::size_t m = 0; m < materials.size(); ++m)
-      wall_table_[w * materials.size() + m] =
-          make_wall_properties(materials[m], materials[walls[w].material], settings.wall_convention);
-}
-
 void Simulation::initialize_without_forces() {
-  if (settings.threads > 0) omp_set_num_threads(settings.threads);
   refresh_contact_properties();
   neighbors = NeighborList{};
   for (Wall& w : walls) w.candidates = WallNeighborList{};
@@ -89,8 +78,10 @@ void Simulation::initialize_without_forces() {
 }
 
 void Simulation::initialize() {
-  if (settings.threads > 0) omp_set_num_threads(settings.threads);
   refresh_contact_properties();
+  // Walls added since an earlier initialisation (or copied from another wall) carry no history
+  // into the build below.
+  reset_new_walls();
   if (sort_due(0)) sort_particles();
   rebuild_neighbors();
   // Nothing has moved yet: no tangential increment at t = 0.
@@ -104,11 +95,12 @@ void Simulation::initialize() {
 void Simulation::rebuild_neighbors() {
   if (settings.periodic)
     for (Vec3& x : particles.position) x = settings.periodic->wrap(x);
-  neighbors.build(particles.position, particles.radius, settings.skin, settings.periodic);
+  neighbors.build(particles.position, particles.radius, settings.skin, settings.periodic, settings.threads);
   for (Wall& w : walls) {
     w.candidates.assign(find_wall_candidates(w, particles, settings.skin));
     w.travel_since_build = 0.0;
   }
+  walls_with_candidates_ = walls.size();
 }
 
 bool Simulation::sort_due(std::uint64_t step_index) const {
@@ -185,7 +177,7 @@ void Simulation::reorder_particles(const std::vector<std::uint32_t>& order) {
   // The pair list around the new order (the wall lists keep their particles, renumbered).
   if (settings.periodic)
     for (Vec3& x : particles.position) x = settings.periodic->wrap(x);
-  neighbors.build(particles.position, particles.radius, settings.skin, settings.periodic);
+  neighbors.build(particles.position, particles.radius, settings.skin, settings.periodic, settings.threads);
   pair_results_valid_ = false;
 }
 
@@ -195,19 +187,28 @@ void Simulation::invalidate_neighbors() {
 }
 
 void Simulation::compute_pair_forces() {
-  accumulate_pair_forces(particles, pair_table_, settings.contact_law, settings.time_step, neighbors, cross_pair_forces_);
+  accumulate_pair_forces(particles, pair_table_, settings.contact_law, settings.time_step, neighbors, cross_pair_forces_,
+                         settings.threads);
   pair_results_valid_ = false;
 }
 
 void Simulation::compute_wall_forces() {
   for (std::size_t w = 0; w < walls.size(); ++w)
     grainlab::compute_wall_forces(walls[w], &wall_table_[w * materials.size()], materials.size(),
-                                  settings.contact_law, settings.time_step, particles);
+                                  settings.contact_law, settings.time_step, particles, settings.threads);
+}
+
+void Simulation::evaluate_forces() {
+  compute_pair_forces();  // contacts between particles, then the applied loads
+  compute_wall_forces();
 }
 
 void Simulation::compute_forces() {
-  compute_pair_forces();  // contacts between particles, then the applied loads
-  compute_wall_forces();
+  const bool new_walls = adopt_model_changes();
+  // Particles added or removed since the last build: the pair list no longer matches them.
+  const bool particles_changed = neighbors.row_start.size() != particles.size() + 1;
+  if (new_walls || particles_changed) rebuild_neighbors();
+  evaluate_forces();
 }
 
 bool Simulation::integrate() {
@@ -215,19 +216,22 @@ bool Simulation::integrate() {
   // more than skin/2 since the last build) in the same pass.
   return integrate_leapfrog(particles, settings.time_step, settings.local_damping, settings.gravity,
                             settings.periodic ? &*settings.periodic : nullptr, neighbors.position_at_build,
-                            0.5 * settings.skin);
+                            0.5 * settings.skin, settings.threads);
 }
 
 // One step, t -> t + dt. On entry the forces F(t) of the configuration x(t) are known (from
 // initialize() or the previous step); velocities are v(t - dt/2).
 void Simulation::advance() {
   if (!initialized_) throw std::logic_error("Simulation::advance before initialize");
-  bool rebuild = integrate();                               // v(t+dt/2), x(t+dt); moved beyond skin/2?
+  // Walls or materials added since the last step: checked and tabulated before anything moves
+  // (a refused model is left as it was); a new wall gets its candidates at the search below.
+  const bool new_walls = adopt_model_changes();
+  bool rebuild = integrate() || new_walls;                  // v(t+dt/2), x(t+dt); moved beyond skin/2?
   for (Wall& w : walls) w.move(settings.time_step);         // prescribed / servo-set wall motion
   for (const Wall& w : walls) rebuild = rebuild || w.travel_since_build > 0.5 * settings.skin;
   if (sort_due(step + 1)) sort_particles();                // spatial sorting on schedule
   if (rebuild) rebuild_neighbors();                         // neighbour search
-  compute_forces();                                         // F(t+dt): contacts, walls, applied loads
+  evaluate_forces();                                        // F(t+dt): contacts, walls, applied loads
   time += settings.time_step;
   ++step;
 }
@@ -248,6 +252,7 @@ double Simulation::kinetic_energy() const {
 }
 
 double Simulation::elastic_energy() const {
+  require_current_tables("elastic_energy");
   double e = 0.0;
   const bool hertz = settings.contact_law == ContactLaw::hertz_mindlin;
   auto energy = [&](const ContactProperties& c, double r, double overlap) {
@@ -265,7 +270,7 @@ double Simulation::elastic_energy() const {
     for (std::size_t c = 0; c < walls[w].candidates.particle.size(); ++c) {
       if (walls[w].contact_overlap[c] <= 0) continue;
       const std::uint32_t i = walls[w].candidates.particle[c];
-      const ContactProperties& cp = wall_properties(particles.material[i], w);
+      const ContactProperties& cp = wall_table_entry(particles.material[i], w);
       e += energy(cp, cp.radius_factor * particles.radius[i], walls[w].contact_overlap[c]);
     }
   return e;

@@ -25,7 +25,11 @@ struct Settings {
   double skin = 0.0;                 // m, Verlet skin; 0 = rebuild whenever anything moves
   ContactLaw contact_law = ContactLaw::hertz_mindlin;
   WallConvention wall_convention = WallConvention::elastic_half_space;
-  int threads = 0;                   // 0 = OpenMP default
+  // OpenMP threads of this model's parallel loops, passed to each region (num_threads clause,
+  // util/parallel.hpp); the process-wide OpenMP setting is left alone, so models with different
+  // counts can share a process. 0 = the OpenMP default (omp_get_max_threads()). Results are
+  // bit-identical for any count.
+  int threads = 0;
   // Spatial sorting (Morton order) of the particle arrays every this many steps, and at
   // initialisation; 0 = never. Assemblies below kSortMinParticles are never sorted: they fit
   // in cache, and array indices stay the input order.
@@ -53,6 +57,18 @@ class Simulation {
   void invalidate_pair_results() { pair_results_valid_ = false; }
 
   // Call after the model is set up or its materials/settings change.
+  //
+  // Changes between steps that the step loop picks up by itself (at the next advance() or
+  // compute_forces()): walls or materials added or removed (detected by their counts) and a
+  // wall's material index changed. The contact property tables are then rebuilt; a new wall
+  // starts with no contact history and zero records, and the neighbour lists are rebuilt, so
+  // it acts exactly as if it had been there from the start (if it touches nothing when added; a
+  // particle it touches then starts that contact without history). A changed property of an
+  // existing material still needs refresh_contact_properties(); a wall replaced by another
+  // between two steps (the count unchanged) is not detected: call initialize() after that.
+  // Every particle's and every wall's material index must be < materials.size(): otherwise
+  // initialize(), advance() and compute_forces() throw std::invalid_argument naming the
+  // particle (id) or the wall; a negative Settings::threads is refused the same way.
   void initialize();
   // As initialize(), but leaves forces, contact results and history at zero for the caller to
   // fill in (restoring a saved state).
@@ -63,6 +79,8 @@ class Simulation {
   // One explicit time step.
   void advance();
   // Forces at the current configuration (the first half of a step); exposed for measurements.
+  // Picks up added walls and materials first (see initialize()), and rebuilds the neighbour
+  // lists when the particle count no longer matches them.
   void compute_forces();
 
   // Reorders the particle arrays along a Morton curve (geometry/spatial_sort.hpp), carrying the
@@ -81,22 +99,41 @@ class Simulation {
   // (non-finite state, or an overlap beyond `max_overlap_ratio` of the smaller radius).
   std::string check_health(double max_overlap_ratio = 0.1) const;
 
-  // Diagnostics.
+  // Diagnostics. elastic_energy(), pair_results() (when not yet evaluated) and wall_properties()
+  // read the contact property tables: after walls or materials were added they throw
+  // std::logic_error until the next compute_forces() or advance() has rebuilt them.
+  // wall_properties() throws std::out_of_range for a wall or material index out of range.
   double kinetic_energy() const;        // J, translational + rotational, on-step velocity estimate
   double elastic_energy() const;        // J, normal springs of grain and wall contacts
   std::size_t contact_count() const;    // touching particle pairs
   const ContactPropertyTable& pair_properties() const { return pair_table_; }
-  const ContactProperties& wall_properties(std::size_t particle_material, std::size_t wall_index) const {
-    return wall_table_[wall_index * materials.size() + particle_material];
-  }
+  const ContactProperties& wall_properties(std::size_t particle_material, std::size_t wall_index) const;
 
  private:
   void rebuild_neighbors();
   bool sort_due(std::uint64_t step_index) const;
   void compute_pair_forces();
   void compute_wall_forces();
+  void evaluate_forces();  // pair, applied and wall forces, with the tables as they are
   bool integrate();  // true when the neighbour list must be rebuilt
   bool initialized_ = false;
+
+  // Model changes (see initialize()). check_model() throws std::invalid_argument for a material
+  // index out of range or a negative thread count; adopt_model_changes() checks, rebuilds stale
+  // tables and resets new walls, and returns true when a new wall needs a neighbour build.
+  void check_model() const;
+  bool adopt_model_changes();
+  bool reset_new_walls();  // walls beyond walls_with_candidates_: no candidates, history, records
+  bool tables_current() const;
+  void require_current_tables(const char* caller) const;  // std::logic_error if stale
+  const ContactProperties& wall_table_entry(std::size_t particle_material, std::size_t wall_index) const {
+    return wall_table_[wall_index * tables_material_count_ + particle_material];
+  }
+  // What the contact property tables were last built for (refresh_contact_properties()).
+  std::size_t tables_material_count_ = 0;
+  std::vector<std::uint16_t> tables_wall_material_;  // per wall
+  // Walls whose candidate lists come from a neighbour build; those beyond were added since.
+  std::size_t walls_with_candidates_ = 0;
 
   CrossPairForces cross_pair_forces_;
   mutable PairContactResults pair_results_;

@@ -9,12 +9,13 @@
 
 namespace grainlab {
 
-void NeighborList::build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance) {
-  build(position, radius, skin_distance, std::nullopt);
+void NeighborList::build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance,
+                         int threads) {
+  build(position, radius, skin_distance, std::nullopt, threads);
 }
 
 void NeighborList::build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance,
-                         const std::optional<PeriodicBox>& box) {
+                         const std::optional<PeriodicBox>& box, int threads) {
   const std::size_t n = position.size();
   skin = skin_distance;
   periodic_box = box;
@@ -134,7 +135,7 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
       }
     };
     if (n >= kParallelThreshold) {
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(team_size(threads))
       for (std::size_t chunk = 0; chunk < chunks; ++chunk) find_rows(chunk);
     } else {
       for (std::size_t chunk = 0; chunk < chunks; ++chunk) find_rows(chunk);
@@ -149,7 +150,7 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
   // Carry the tangential history over: merge each old row with the new row (both sorted).
   std::vector<Vec3> new_shear(new_partner.size());
   if (!partner.empty() && row_start.size() == n + 1) {
-    for_each_index(n, [&](std::size_t i) {
+    for_each_index(n, threads, [&](std::size_t i) {
       std::uint32_t a = row_start[i];
       const std::uint32_t a_end = row_start[i + 1];
       for (std::uint32_t b = new_row_start[i]; b < new_row_start[i + 1] && a < a_end; ++b) {

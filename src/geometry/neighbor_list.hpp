@@ -50,11 +50,13 @@ struct NeighborList {
   std::size_t cross_pair_count() const { return cross_slot.size(); }
 
   // Build from scratch, carrying the tangential history of pairs present in the old list.
-  void build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance);
+  // `threads`: OpenMP threads of the search (Settings::threads; 0 = OpenMP default); the list is
+  // the same for any count.
+  void build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance, int threads);
   // Same, in a periodic cell (positions inside it): pairs across the faces by minimum image.
   // Needs every cutoff R_i + R_j + skin below half the cell edge along periodic axes.
   void build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance,
-             const std::optional<PeriodicBox>& box);
+             const std::optional<PeriodicBox>& box, int threads);
 };
 
 // Particles per accumulation block: about a sixteenth of the assembly (enough blocks to share

@@ -24,8 +24,8 @@ inline double damp(double acceleration, double half_step_velocity, double dt, do
 }
 }  // namespace
 
-void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity) {
-  integrate_leapfrog(p, dt, alpha, gravity, nullptr);
+void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, int threads) {
+  integrate_leapfrog(p, dt, alpha, gravity, nullptr, threads);
 }
 
 namespace {
@@ -33,7 +33,7 @@ namespace {
 // sqrt(limit2) from `reference` (an OR over particles: the same answer for any thread count).
 template <bool Check>
 bool leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const PeriodicBox* box, const Vec3* reference,
-              double limit2) {
+              double limit2, int threads) {
   const std::size_t n = p.size();
   // Raw pointers captured by value: the loop body then keeps them in registers instead of
   // reloading every std::vector's data pointer after each store.
@@ -81,7 +81,7 @@ bool leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const 
   bool moved = false;
   if (n >= kParallelThreshold) {
     // Contiguous ranges, as for_each_index (util/parallel.hpp).
-#pragma omp parallel for schedule(static) reduction(|| : moved)
+#pragma omp parallel for schedule(static) reduction(|| : moved) num_threads(team_size(threads))
     for (std::size_t i = 0; i < n; ++i) moved = update(i) || moved;
   } else {
     for (std::size_t i = 0; i < n; ++i) moved = update(i) || moved;
@@ -90,17 +90,18 @@ bool leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const 
 }
 }  // namespace
 
-void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const PeriodicBox* box) {
-  leapfrog<false>(p, dt, alpha, gravity, box, nullptr, 0.0);
+void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const PeriodicBox* box,
+                        int threads) {
+  leapfrog<false>(p, dt, alpha, gravity, box, nullptr, 0.0, threads);
 }
 
 bool integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const PeriodicBox* box,
-                        const std::vector<Vec3>& reference, double max_displacement) {
+                        const std::vector<Vec3>& reference, double max_displacement, int threads) {
   if (reference.size() != p.size()) {
-    leapfrog<false>(p, dt, alpha, gravity, box, nullptr, 0.0);
+    leapfrog<false>(p, dt, alpha, gravity, box, nullptr, 0.0, threads);
     return true;
   }
-  return leapfrog<true>(p, dt, alpha, gravity, box, reference.data(), max_displacement * max_displacement);
+  return leapfrog<true>(p, dt, alpha, gravity, box, reference.data(), max_displacement * max_displacement, threads);
 }
 
 }  // namespace grainlab

@@ -10,14 +10,17 @@ namespace grainlab {
 //   a_k = F_k/m ; a_k *= 1 - alpha sign(a_k (v_k + dt a_k / 2))   (YADE cundallDamp2nd, sign(0) = 0)
 //   v(t+dt/2) = v(t-dt/2) + dt a ; x(t+dt) = x(t) + dt v(t+dt/2)    (same for spins, I = 2/5 m R^2)
 // Blocked degrees of freedom keep their velocity. Gravity is not damped (YADE default).
-void integrate_leapfrog(Particles& particles, double dt, double local_damping, const Vec3& gravity);
+// `threads`: OpenMP threads of the particle loop (Settings::threads; 0 = OpenMP default); the
+// result is the same for any count.
+void integrate_leapfrog(Particles& particles, double dt, double local_damping, const Vec3& gravity, int threads);
 // Same, then wraps the new positions into the periodic cell `box` (when not null).
 void integrate_leapfrog(Particles& particles, double dt, double local_damping, const Vec3& gravity,
-                        const PeriodicBox* box);
+                        const PeriodicBox* box, int threads);
 // Same, and returns whether some particle now lies more than `max_displacement` from its
 // `reference` position (minimum image in `box`; true if the sizes differ): the Verlet list's
 // rebuild check (some particle moved more than skin/2 since the build) done in the same pass over the positions.
 bool integrate_leapfrog(Particles& particles, double dt, double local_damping, const Vec3& gravity,
-                        const PeriodicBox* box, const std::vector<Vec3>& reference, double max_displacement);
+                        const PeriodicBox* box, const std::vector<Vec3>& reference, double max_displacement,
+                        int threads);
 
 }  // namespace grainlab

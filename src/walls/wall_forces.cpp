@@ -37,14 +37,14 @@ inline WallPoint wall_point(const Wall& w, const Vec3& x) {
 }
 
 template <class Law, bool Dashpot>
-void wall_loop(Wall& w, const ContactProperties* props, double dt, Particles& p) {
+void wall_loop(Wall& w, const ContactProperties* props, double dt, Particles& p, int threads) {
   const std::size_t m = w.candidates.particle.size();
   w.contact_force.assign(m, Vec3{});
   w.contact_normal_force.assign(m, 0.0);
   w.contact_overlap.assign(m, 0.0);
   w.contact_stiffness.assign(m, 0.0);
   std::vector<double>& stiffness = w.contact_stiffness;
-  for_each_index(m, [&](std::size_t c) {
+  for_each_index(m, threads, [&](std::size_t c) {
     const std::uint32_t i = w.candidates.particle[c];
     const Vec3 x = p.position[i];
     const double radius = p.radius[i];
@@ -93,15 +93,15 @@ void wall_loop(Wall& w, const ContactProperties* props, double dt, Particles& p)
 }  // namespace
 
 void compute_wall_forces(Wall& wall, const ContactProperties* properties, std::size_t material_count, ContactLaw law,
-                         double shear_dt, Particles& particles) {
+                         double shear_dt, Particles& particles, int threads) {
   bool dashpot = false;
   for (std::size_t m = 0; m < material_count; ++m) dashpot = dashpot || properties[m].damping_beta != 0.0;
   if (law == ContactLaw::hertz_mindlin) {
-    if (dashpot) wall_loop<HertzMindlin, true>(wall, properties, shear_dt, particles);
-    else wall_loop<HertzMindlin, false>(wall, properties, shear_dt, particles);
+    if (dashpot) wall_loop<HertzMindlin, true>(wall, properties, shear_dt, particles, threads);
+    else wall_loop<HertzMindlin, false>(wall, properties, shear_dt, particles, threads);
   } else {
-    if (dashpot) wall_loop<LinearSpring, true>(wall, properties, shear_dt, particles);
-    else wall_loop<LinearSpring, false>(wall, properties, shear_dt, particles);
+    if (dashpot) wall_loop<LinearSpring, true>(wall, properties, shear_dt, particles, threads);
+    else wall_loop<LinearSpring, false>(wall, properties, shear_dt, particles, threads);
   }
 }
 

@@ -13,7 +13,8 @@ std::vector<std::uint32_t> find_wall_candidates(const Wall& wall, const Particle
 // Contact forces between one wall and its candidate particles (physics.md §10 step 3), added
 // to particles.force/torque; the wall's force, stiffness and contact records are refreshed.
 // `properties[m]` are the contact properties of a particle of material m against this wall.
+// `threads`: OpenMP threads of the candidate loop (Settings::threads; 0 = OpenMP default).
 void compute_wall_forces(Wall& wall, const ContactProperties* properties, std::size_t material_count, ContactLaw law,
-                         double shear_dt, Particles& particles);
+                         double shear_dt, Particles& particles, int threads);
 
 }  // namespace grainlab

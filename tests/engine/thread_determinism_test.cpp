@@ -4,6 +4,10 @@
 // forces, torques and contact forces with 1 and 2 OpenMP threads, over a run with many
 // neighbour rebuilds and spatial re-sorts.
 //
+// The thread count belongs to the model (Settings::threads), not to the process: two models
+// with different counts, stepped in turn in one process, each give the 1-thread result, and
+// the process-wide OpenMP setting is the same before and after.
+//
 // Spatial sorting itself changes only the summation order: the same run without sorting
 // follows the same trajectory to round-off, particle by particle (by id) and contact by contact,
 // which checks that the tangential history survives the renumbering.
@@ -50,15 +54,53 @@ Simulation periodic_assembly() {
   return sim;
 }
 
+// `threads` is the model's own count (0 = OpenMP default); the process setting is not touched.
 Simulation run_with_threads(int threads, int steps, std::uint64_t sort_every = 50) {
-  const int saved = omp_get_max_threads();
-  omp_set_num_threads(threads);
   Simulation sim = periodic_assembly();
+  sim.settings.threads = threads;
   sim.settings.sort_every = sort_every;
   sim.initialize();
   for (int s = 0; s < steps; ++s) sim.advance();
-  omp_set_num_threads(saved);
   return sim;
+}
+
+// Expected: every particle array, the pair list, the tangential history and the per-pair
+// results equal bit for bit (tolerance 0).
+void expect_bit_identical(const Simulation& one, const Simulation& two) {
+  ASSERT_EQ(one.particles.size(), two.particles.size());
+  EXPECT_EQ(one.step, two.step);
+  EXPECT_EQ(one.sort_count, two.sort_count);
+  EXPECT_EQ(one.neighbors.build_count, two.neighbors.build_count);
+  ASSERT_EQ(one.neighbors.partner, two.neighbors.partner);
+  for (std::size_t i = 0; i < one.particles.size(); ++i) {
+    ASSERT_EQ(one.particles.id[i], two.particles.id[i]) << "particle " << i;
+    ASSERT_EQ(one.particles.position[i], two.particles.position[i]) << "particle " << i;
+    ASSERT_EQ(one.particles.velocity[i], two.particles.velocity[i]) << "particle " << i;
+    ASSERT_EQ(one.particles.angular_velocity[i], two.particles.angular_velocity[i]) << "particle " << i;
+    ASSERT_EQ(one.particles.force[i], two.particles.force[i]) << "particle " << i;
+    ASSERT_EQ(one.particles.torque[i], two.particles.torque[i]) << "particle " << i;
+  }
+  const PairContactResults& c1 = one.pair_results();
+  const PairContactResults& c2 = two.pair_results();
+  for (std::size_t k = 0; k < one.neighbors.pair_count(); ++k) {
+    ASSERT_EQ(one.neighbors.shear_force[k], two.neighbors.shear_force[k]) << "pair " << k;
+    ASSERT_EQ(c1.touching[k], c2.touching[k]) << "pair " << k;
+    ASSERT_EQ(c1.force_on_j[k], c2.force_on_j[k]) << "pair " << k;
+    ASSERT_EQ(c1.torque_i[k], c2.torque_i[k]) << "pair " << k;
+    ASSERT_EQ(c1.torque_j[k], c2.torque_j[k]) << "pair " << k;
+  }
+}
+
+// The team size of an OpenMP region outside the engine: what the application set, untouched
+// by any model.
+int application_team_size() {
+  int team = 0;
+#pragma omp parallel
+  {
+#pragma omp single
+    team = omp_get_num_threads();
+  }
+  return team;
 }
 
 }  // namespace
@@ -81,25 +123,58 @@ TEST(ThreadDeterminism, OneAndTwoThreadsAreBitIdentical) {
   EXPECT_GT(two.neighbors.pair_count(), kParallelThreshold);
   EXPECT_GT(two.contact_count(), 1000u);
   EXPECT_GT(two.neighbors.build_count, 5u);
-  EXPECT_EQ(one.neighbors.build_count, two.neighbors.build_count);
-  ASSERT_EQ(one.neighbors.partner, two.neighbors.partner);
-  for (std::size_t i = 0; i < one.particles.size(); ++i) {
-    ASSERT_EQ(one.particles.id[i], two.particles.id[i]) << "particle " << i;
-    ASSERT_EQ(one.particles.position[i], two.particles.position[i]) << "particle " << i;
-    ASSERT_EQ(one.particles.velocity[i], two.particles.velocity[i]) << "particle " << i;
-    ASSERT_EQ(one.particles.angular_velocity[i], two.particles.angular_velocity[i]) << "particle " << i;
-    ASSERT_EQ(one.particles.force[i], two.particles.force[i]) << "particle " << i;
-    ASSERT_EQ(one.particles.torque[i], two.particles.torque[i]) << "particle " << i;
+  expect_bit_identical(one, two);
+}
+
+TEST(ThreadDeterminism, TwoModelsWithTheirOwnThreadCountsInOneProcess) {
+  // Models of 2 and 3 threads, stepped in turn, against a 1-thread run; 3 threads exceed this
+  // machine's 2 cores on purpose (a count that is surely not the process default on one of them).
+  const int process_threads = omp_get_max_threads();
+  const int process_team = application_team_size();
+  const int steps = 200;
+  const Simulation reference = run_with_threads(1, steps);
+  Simulation two = periodic_assembly(), three = periodic_assembly();
+  two.settings.threads = 2;
+  three.settings.threads = 3;
+  two.initialize();
+  EXPECT_EQ(omp_get_max_threads(), process_threads) << "initialize() changed the process-wide OpenMP thread count";
+  three.initialize();
+  EXPECT_EQ(omp_get_max_threads(), process_threads) << "initialize() changed the process-wide OpenMP thread count";
+  for (int s = 0; s < steps; ++s) {
+    two.advance();
+    three.advance();
   }
-  const PairContactResults& c1 = one.pair_results();
-  const PairContactResults& c2 = two.pair_results();
-  for (std::size_t k = 0; k < one.neighbors.pair_count(); ++k) {
-    ASSERT_EQ(one.neighbors.shear_force[k], two.neighbors.shear_force[k]) << "pair " << k;
-    ASSERT_EQ(c1.touching[k], c2.touching[k]) << "pair " << k;
-    ASSERT_EQ(c1.force_on_j[k], c2.force_on_j[k]) << "pair " << k;
-    ASSERT_EQ(c1.torque_i[k], c2.torque_i[k]) << "pair " << k;
-    ASSERT_EQ(c1.torque_j[k], c2.torque_j[k]) << "pair " << k;
+  EXPECT_EQ(omp_get_max_threads(), process_threads) << "advance() changed the process-wide OpenMP thread count";
+  EXPECT_EQ(application_team_size(), process_team);
+  EXPECT_GT(reference.neighbors.build_count, 2u);  // the run crosses neighbour rebuilds
+  EXPECT_GE(reference.sort_count, 4u);             // and spatial sorts
+  expect_bit_identical(reference, two);
+  expect_bit_identical(reference, three);
+}
+
+TEST(ThreadCount, ParallelLoopsRunWithTheModelsTeamSize) {
+  if (omp_get_dynamic()) GTEST_SKIP() << "OMP_DYNAMIC lets OpenMP give smaller teams than asked for";
+  const int process_threads = omp_get_max_threads();
+  // Expected team size seen by every index of a loop at the parallel threshold: exactly the
+  // count asked for, or the process default for 0; below the threshold the loop is serial (1).
+  auto team_sizes = [](std::size_t n, int threads) {
+    std::vector<int> team(n, -1);
+    for_each_index(n, threads, [&](std::size_t i) { team[i] = omp_get_num_threads(); });
+    return team;
+  };
+  for (const int threads : {1, 2, 3}) {
+    const std::vector<int> team = team_sizes(kParallelThreshold, threads);
+    EXPECT_EQ(*std::min_element(team.begin(), team.end()), threads);
+    EXPECT_EQ(*std::max_element(team.begin(), team.end()), threads);
   }
+  const std::vector<int> by_default = team_sizes(kParallelThreshold, 0);
+  EXPECT_EQ(*std::min_element(by_default.begin(), by_default.end()), process_threads);
+  EXPECT_EQ(*std::max_element(by_default.begin(), by_default.end()), process_threads);
+  const std::vector<int> small = team_sizes(kParallelThreshold - 1, 3);
+  EXPECT_EQ(*std::max_element(small.begin(), small.end()), 1);
+  EXPECT_EQ(team_size(0), process_threads);
+  EXPECT_EQ(team_size(3), 3);
+  EXPECT_EQ(omp_get_max_threads(), process_threads);
 }
 
 // Particle by particle (by id): positions to round-off of the cell edge, forces and spins to
@@ -175,6 +250,6 @@ TEST(SpatialSort, ARandomRenumberingMidRunCarriesTheHistoryOver) {
   std::shuffle(order.begin(), order.end(), std::mt19937(11));
   renumbered.reorder_particles(order);
   for (int s = 0; s < 200; ++s) renumbered.advance();
-  const Simulation reference = run_with_threads(omp_get_max_threads(), 400, 0);
+  const Simulation reference = run_with_threads(0, 400, 0);
   expect_same_trajectory(renumbered, reference, "random renumbering at step 200 vs none");
 }
