@@ -46,6 +46,7 @@ add_library(grainlab_engine
   src/integrate/time_step.cpp
   src/engine/simulation.cpp
   src/engine/time_step_estimate.cpp
+  src/engine/model_changes.cpp
 )
 target_include_directories(grainlab_engine PUBLIC src)
 target_compile_definitions(grainlab_engine PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}")

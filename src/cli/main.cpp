@@ -12,7 +12,6 @@
 #include <fmt/format.h>
 #include <vector>
 
-#include <omp.h>
 
 #include "bench/standard_workload.hpp"
 #include "io/packing.hpp"
@@ -146,7 +145,6 @@ struct BenchOptions {
 
 // The standard performance workload (bench/README.md): warmup steps, then timed steps.
 int bench(const BenchOptions& o) {
-  if (o.threads > 0) omp_set_num_threads(o.threads);
   const SpherePacking packing = read_packing(o.packing);
   WorkloadSettings ws;
   ws.threads = o.threads;

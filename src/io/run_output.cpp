@@ -1,11 +1,11 @@
 #include "io/run_output.hpp"
 
 #include "engine/contact_view.hpp"
+#include "util/parallel.hpp"
 
 #include <algorithm>
 #include <numeric>
 
-#include <omp.h>
 
 #include <cerrno>
 #include <cstring>
@@ -132,7 +132,7 @@ nlohmann::json manifest_base(const std::string& input_file, const Simulation& si
   m["input_file"] = input_file;
   m["input"] = text.str();
   m["time_step_s"] = sim.settings.time_step;
-  m["threads"] = omp_get_max_threads();
+  m["threads"] = team_size(sim.settings.threads);  // the model's own thread count
   m["particles"] = sim.particles.size();
   m["steps"] = sim.step;
   return m;
