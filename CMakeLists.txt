@@ -82,6 +82,8 @@ add_library(grainlab_lab
   src/lab/triaxial/triaxial_wing.cpp
   src/lab/triaxial/preparation.cpp
   src/lab/triaxial/triaxial_lab.cpp
+  src/lab/study/study_spec.cpp
+  src/lab/study/study_runner.cpp
 )
 target_link_libraries(grainlab_lab PUBLIC grainlab_measure grainlab_io)
 

@@ -18,6 +18,7 @@
 #include "io/run_output.hpp"
 #include "io/scene_loader.hpp"
 #include "io/toml_reader.hpp"
+#include "lab/study/study_runner.hpp"
 #include "lab/triaxial/preparation.hpp"
 #include "lab/triaxial/protocol.hpp"
 #include "lab/triaxial/triaxial_lab.hpp"
@@ -172,14 +173,20 @@ int bench(const BenchOptions& o) {
 
 // `grainlab plot`: the figures of runs, drawn by scripts/plot_run.py with Debian's python3
 // (matplotlib, numpy); GRAINLAB_PLOT_SCRIPT names another script.  Returns the script's status.
-int plot(const std::vector<std::string>& runs, const std::string& out_dir) {
+// A script of scripts/ (or the one an environment variable names).
+std::string script_path(const char* variable, const char* name) {
   std::string script;
-  if (const char* env = std::getenv("GRAINLAB_PLOT_SCRIPT"); env != nullptr && *env != '\0') script = env;
+  if (const char* env = std::getenv(variable); env != nullptr && *env != '\0') script = env;
 #ifdef GRAINLAB_SOURCE_DIR
-  else script = GRAINLAB_SOURCE_DIR "/scripts/plot_run.py";
+  else script = std::string(GRAINLAB_SOURCE_DIR "/scripts/") + name;
 #endif
-  if (script.empty()) throw std::runtime_error("no plot script: set GRAINLAB_PLOT_SCRIPT");
-  if (!std::filesystem::is_regular_file(script)) throw std::runtime_error("plot script not found: " + script);
+  if (script.empty()) throw std::runtime_error(fmt::format("no {} script: set {}", name, variable));
+  if (!std::filesystem::is_regular_file(script)) throw std::runtime_error("script not found: " + script);
+  return script;
+}
+
+int plot(const std::vector<std::string>& runs, const std::string& out_dir) {
+  const std::string script = script_path("GRAINLAB_PLOT_SCRIPT", "plot_run.py");
   const std::string python = "/usr/bin/python3";
   std::vector<std::string> args{python, script};
   if (!out_dir.empty()) args.insert(args.end(), {"-o", out_dir});
@@ -226,12 +233,42 @@ int main(int argc, char** argv) {
   std::string resume_dir;
   auto* resume_cmd = app.add_subcommand("resume", "continue an interrupted protocol run from its newest valid checkpoint");
   resume_cmd->add_option("directory", resume_dir, "run directory")->required();
+  std::string study_file, study_dir;
+  StudyRunOptions study_options;
+  long long study_particles = 0;
+  auto* study_cmd = app.add_subcommand("study", "run a parameter study: prepare its specimens, run its tests side by "
+                                                "side, write the report (docs/study-reference.md)");
+  study_cmd->add_option("study", study_file, "study file (TOML)")->required();
+  study_cmd->add_option("-o,--output", study_dir, "study directory")->required();
+  study_cmd->add_option("-j,--jobs", study_options.study.jobs, "jobs side by side (default 1)")
+      ->check(CLI::Range(1, 256));
+  study_cmd->add_option("--threads-per-job", study_options.study.threads_per_job,
+                        "threads of each job (default: cores / jobs)")->check(CLI::Range(1, 1024));
+  study_cmd->add_option("--variant", study_options.study.variant, "merge [variants.NAME] of the study file over it");
+  study_cmd->add_option("--particles", study_particles, "particles of every specimen (overrides the study file)")
+      ->check(CLI::Range(10LL, 50'000'000LL));
+  study_cmd->add_flag("--resume", study_options.resume, "continue the study in the directory");
+  study_cmd->add_option("--report", study_options.report_path,
+                        "where to write the report (default STUDY_DIR/report/reproduction.md; figures beside it)");
+  study_cmd->add_option("--progress-seconds", study_options.progress_seconds, "seconds between status lines")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   install_interrupt_handlers();
   try {
     if (run->parsed()) return is_protocol(file) ? run_protocol(file, out_dir) : run_scene(file, out_dir);
     if (check->parsed()) return is_protocol(file) ? check_protocol(file) : check_scene(file);
     if (bench_cmd->parsed()) return bench(bench_options);
+    if (study_cmd->parsed()) {
+      if (study_particles > 0) study_options.study.particles = study_particles;
+      study_options.report_script = script_path("GRAINLAB_REPORT_SCRIPT", "study_report.py");
+      return run_study(study_file, study_dir, study_options);
+    }
+    if (resume_cmd->parsed() && is_study_directory(resume_dir)) {
+      StudyRunOptions options;
+      options.study.jobs = 0;  // as the study was started
+      options.report_script = script_path("GRAINLAB_REPORT_SCRIPT", "study_report.py");
+      return resume_study(resume_dir, options);
+    }
     if (resume_cmd->parsed()) {
       const int code = TriaxialTest::resume(resume_dir);
       fmt::print("done: outputs in {}\n", resume_dir);

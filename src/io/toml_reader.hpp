@@ -55,6 +55,10 @@ class TableReader {
   void reject_unknown_keys() const;
 
   const std::string& file() const { return file_; }
+  // The table itself (for readers that pass parts of it on, e.g. studies), and a key marked
+  // as read by such a reader.
+  const toml::table& raw() const { return *table_; }
+  void mark_used(const std::string& key) { read_.insert(key); }
   std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
  private:

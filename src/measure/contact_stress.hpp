@@ -20,6 +20,14 @@ struct ContactStressSums {
 
 ContactStressSums contact_stress_sums(const Simulation& sim);
 
+// The stress of a sub-region from the particles whose centres lie in it (Bagi 1996; Weber's
+// per-particle average): sum over those particles p and their contacts c of -f_p (x) r_pc,
+// with f_p the force on p and r_pc = contact point - centre (pairs: the middle of the overlap;
+// walls: as the force used), compression positive. Divide by the region's volume
+// (stress_from_sums). Clear of the wall layer it measures the specimen's interior.
+template <class Inside>
+Eigen::Matrix3d region_stress_sums(const Simulation& sim, Inside&& inside);
+
 // The symmetric part of sums / volume, Pa.
 inline Eigen::Matrix3d stress_from_sums(const Eigen::Matrix3d& sums, double volume) {
   return 0.5 * (sums + sums.transpose()) / volume;
@@ -38,3 +46,5 @@ StressInvariants invariants(const Eigen::Matrix3d& stress);
 double unbalanced_force_ratio(const Simulation& sim);
 
 }  // namespace grainlab
+
+#include "measure/region_stress.hpp"

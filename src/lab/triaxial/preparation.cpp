@@ -183,7 +183,12 @@ nlohmann::json SpecimenPreparation::run() {
     const double target = *s.target_void_ratio, tol = s.void_ratio_tolerance;
     double mu_lo = 0.0, mu_hi = spec_.grain.friction;
     double e_lo = trial(mu_lo);  // densest this preparer reaches
-    if (std::abs(e_lo - target) > tol) {
+    if (target < e_lo - tol && s.densest_if_unreachable) {
+      // As dense as this preparer makes it: the frictionless compaction, said in the report.
+      report["target_not_reached"] = fmt::format("e0 = {} is denser than the densest specimen ({:.4f}); the densest is used",
+                                                 target, e_lo);
+      if (!quiet_) fmt::print("  {}\n", report["target_not_reached"].get<std::string>());
+    } else if (std::abs(e_lo - target) > tol) {
       if (target < e_lo)
         throw ConfigError(fmt::format(
             "{}: key 'specimen.target_void_ratio': e0 = {} is not reachable: the densest specimen (frictionless "

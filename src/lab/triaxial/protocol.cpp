@@ -137,6 +137,7 @@ SpecimenSpec read_specimen(TableReader& t) {
   }
   s.target_is_interior = t.choice("void_ratio_definition", {"chamber", "interior"}, "chamber") == "interior";
   s.void_ratio_tolerance = t.number("void_ratio_tolerance", 0.003);
+  s.densest_if_unreachable = t.boolean("densest_if_unreachable", false);
   t.require_positive("void_ratio_tolerance", s.void_ratio_tolerance);
   if (t.has("compaction_friction")) {
     s.compaction_friction = t.number("compaction_friction");

@@ -26,6 +26,7 @@ struct SpecimenSpec {
   std::optional<double> target_void_ratio;  // e0 at p'0
   bool target_is_interior = false;          // which void ratio the target refers to
   double void_ratio_tolerance = 0.003;
+  bool densest_if_unreachable = false;      // a target denser than the densest packing: use the densest
   std::optional<double> compaction_friction;  // used as is when no target is given
   int max_trials = 8;
   std::uint64_t growth_steps = 4000;        // radius expansion of the random cloud

@@ -58,6 +58,13 @@ TriaxialMeasures measure_triaxial(const Simulation& sim, const TriaxialCell& cel
   m.void_ratio_chamber = m.volume / solid - 1.0;
   const double interior_volume = M_PI * inner_radius * inner_radius * (inner_top - inner_bottom);
   m.void_ratio_interior = interior_volume / solid_interior - 1.0;
+  const auto in_interior = [&](const Vec3& x) {
+    return x.z > inner_bottom && x.z < inner_top && x.x * x.x + x.y * x.y < inner_radius * inner_radius;
+  };
+  if (inner_radius > 0 && inner_top > inner_bottom) {
+    m.stress_interior = stress_from_sums(region_stress_sums(sim, in_interior), interior_volume);
+    m.interior = invariants(m.stress_interior);
+  }
   m.unbalanced_force_ratio = unbalanced_force_ratio(sim);
   m.kinetic_energy = sim.kinetic_energy();
   m.coordination = p.size() > 0 ? 2.0 * m.particle_contacts / p.size() : 0.0;

@@ -21,6 +21,10 @@ struct TriaxialMeasures {
   double axial_stress_top = 0, axial_stress_bottom = 0;
   double void_ratio_chamber = 0;                       // pi R^2 H / V_solid - 1
   double void_ratio_interior = 0;                      // excluding a band of one d_max at every wall
+  // The stress of the particles with centres in that interior region over its volume
+  // (measure/contact_stress.hpp, region_stress_sums): clear of the wall layer.
+  Eigen::Matrix3d stress_interior = Eigen::Matrix3d::Zero();
+  StressInvariants interior;
   double solid_volume = 0;
   double unbalanced_force_ratio = 0;                   // mean |sum F| / mean contact normal force (PFC)
   double kinetic_energy = 0;                           // J

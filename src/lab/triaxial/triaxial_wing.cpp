@@ -22,7 +22,7 @@ constexpr const char* kSeriesHeader =
              "unbalanced_force_ratio,kinetic_energy_J,time_step_s,inertial_number,coordination,"
              "particle_contacts,wall_contacts,coordination_mechanical,fabric_deviatoric,a_c,a_c_invariant,a_n,a_t,"
              "w2_particle_scale_J,w2_normalized,w2_negative_fraction,w2_contact_term_J,w2_particle_term_J,"
-             "w2_wall_term_J,d2W_macro_Pa,dq_dp,w2_window_steps";
+             "w2_wall_term_J,d2W_macro_Pa,dq_dp,w2_window_steps,p_interior_kPa,q_interior_kPa,eta_interior";
 
 // Micromechanics of one series row; the second-order work is that of the window ending here.
 struct MicroRow {
@@ -134,7 +134,8 @@ SeriesRecord TriaxialWing::series_row(const StageSpec* stage, std::size_t stage_
                        micro.anisotropy.a_c_paper, micro.anisotropy.a_c, micro.anisotropy.a_n, micro.anisotropy.a_t,
                        micro.work.particle_scale, micro.work.normalized, micro.work.negative_fraction,
                        micro.work.contact_term, micro.work.particle_term, micro.work.wall_term, micro.macro_work,
-                       micro.dq_dp, micro.window_steps);
+                       micro.dq_dp, micro.window_steps) +
+           fmt::format(",{:.6f},{:.6f},{:.6f}", m.interior.mean / kPa, m.interior.deviator / kPa, eta(m.interior));
   return record;
 }
 
@@ -149,7 +150,9 @@ nlohmann::json TriaxialWing::stage_end_summary() {
       {"void_ratio_interior", m.void_ratio_interior},
       {"axial_strain", 1 - m.height / lab.reference_height},
       {"coordination", m.coordination},
-      {"unbalanced_force_ratio", m.unbalanced_force_ratio}};
+      {"unbalanced_force_ratio", m.unbalanced_force_ratio},
+      {"p_interior_kPa", m.interior.mean / kPa},
+      {"q_interior_kPa", m.interior.deviator / kPa}};
 }
 
 std::string TriaxialWing::describe_state() {

@@ -1,0 +1,166 @@
+#include "lab/study/study_spec.hpp"
+
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "io/toml_reader.hpp"
+#include "lab/triaxial/protocol.hpp"
+
+namespace grainlab {
+
+const char* job_kind_name(StudyJob::Kind kind) { return kind == StudyJob::Kind::preparation ? "preparation" : "test"; }
+
+namespace {
+
+// Tables merge key by key, recursively; any other value replaces.
+void merge_into(toml::table& target, const toml::table& overrides) {
+  for (const auto& [key, value] : overrides) {
+    if (value.is_table() && target.contains(key) && target.get(key)->is_table())
+      merge_into(*target.get(key)->as_table(), *value.as_table());
+    else
+      target.insert_or_assign(key, value);
+  }
+}
+
+std::string to_text(const toml::table& t) {
+  std::ostringstream out;
+  out << t << "\n";
+  return out.str();
+}
+
+// A job's name becomes a directory name: keep it plain.
+void check_name(const std::string& study, const std::string& key, const std::string& name) {
+  if (name.empty() || name.size() > 80 || name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_.") != std::string::npos ||
+      name[0] == '.')
+    throw ConfigError(fmt::format("{}: key '{}': '{}' is not a plain name (letters, digits, '-', '_', '.'; at most 80)",
+                                  study, key, name));
+}
+
+}  // namespace
+
+StudySpec load_study(const std::string& file, const StudyOptions& options, const std::string& directory) {
+  toml::table root = parse_toml_file(file);
+  StudySpec study;
+  study.file = file;
+  if (!options.variant.empty()) {
+    const toml::table* variants = root["variants"].as_table();
+    const toml::table* variant = variants ? (*variants)[options.variant].as_table() : nullptr;
+    if (!variant)
+      throw ConfigError(fmt::format("{}: no [variants.{}] table (given by --variant)", file, options.variant));
+    merge_into(root, *variant);
+  }
+  root.erase("variants");
+  TableReader reader(root, file, "");
+  if (auto t = reader.table("study")) {
+    study.title = t->string("title", "");
+    t->reject_unknown_keys();
+  }
+  const toml::table* protocol = root["protocol"].as_table();
+  if (!protocol) reader.fail("protocol", "missing [protocol]: the keys every job shares (see docs/study-reference.md)");
+  toml::table base = *protocol;
+  if (options.particles) {
+    if (!base["specimen"].as_table()) base.insert_or_assign("specimen", toml::table{});
+    base["specimen"].as_table()->insert_or_assign("particles", *options.particles);
+  }
+  if (options.threads_per_job > 0) {
+    if (!base["simulation"].as_table()) base.insert_or_assign("simulation", toml::table{});
+    base["simulation"].as_table()->insert_or_assign("threads", options.threads_per_job);
+  }
+  const toml::table base_specimen = base["specimen"].as_table() ? *base["specimen"].as_table() : toml::table{};
+  toml::table shared = base;  // what a test shares: no preparation keys
+  shared.erase("specimen");
+  shared.erase("compaction_servo");
+
+  const std::string runs = std::filesystem::absolute(directory).string() + "/runs";
+  std::set<std::string> names;
+  auto add_name = [&](const std::string& key, const std::string& name) {
+    check_name(file, key, name);
+    if (!names.insert(name).second) throw ConfigError(fmt::format("{}: key '{}': the name '{}' is used twice", file, key, name));
+  };
+
+  // Preparations: protocol + [specimen] (the study's defaults, then the specimen's keys); no stages.
+  for (auto& t : reader.tables("specimens")) {
+    const std::string name = t.string("name");
+    add_name("specimens.name", name);
+    StudyJob job;
+    job.name = "prepare-" + name;
+    job.kind = StudyJob::Kind::preparation;
+    job.specimen = name;
+    toml::table specimen = base_specimen;
+    toml::table overrides = t.raw();
+    overrides.erase("name");
+    merge_into(specimen, overrides);
+    toml::table p = base;
+    p.insert_or_assign("specimen", specimen);
+    job.protocol_text = to_text(p);
+    study.jobs.push_back(std::move(job));
+  }
+  if (study.jobs.empty()) reader.fail("specimens", "no [[specimens]]: a study prepares at least one specimen");
+  const std::size_t preparations = study.jobs.size();
+
+  // Tests: the shared keys + [start] from their specimen's consolidated state + the stages
+  // (the test's own, or the study's [[stages]] with the test's q in every drained stage's stop).
+  const toml::array* study_stages = root["stages"].as_array();
+  for (auto& t : reader.tables("tests")) {
+    const std::string name = t.string("name");
+    add_name("tests.name", name);
+    StudyJob job;
+    job.name = name;
+    job.kind = StudyJob::Kind::test;
+    job.specimen = t.string("specimen");
+    for (std::size_t k = 0; k < preparations; ++k)
+      if (study.jobs[k].specimen == job.specimen) job.depends_on = static_cast<int>(k);
+    if (job.depends_on < 0) t.fail("specimen", fmt::format("no specimen named '{}' in [[specimens]]", job.specimen));
+    toml::array stages;
+    if (const toml::array* own = t.raw()["stages"].as_array()) {
+      stages = *own;
+      t.mark_used("stages");
+    } else if (study_stages) {
+      stages = *study_stages;
+    } else {
+      t.fail("stages", "no stages: give [[stages]] for every test or a 'stages' array in the test");
+    }
+    if (t.has("q_kPa")) {
+      job.held_q_kPa = t.number("q_kPa");
+      t.require_positive("q_kPa", job.held_q_kPa);
+      for (auto& node : stages) {
+        toml::table* stage = node.as_table();
+        if (!stage || (*stage)["type"].value_or(std::string()) != "drained") continue;
+        if (!(*stage)["stop"].as_table()) stage->insert_or_assign("stop", toml::table{});
+        (*stage)["stop"].as_table()->insert_or_assign("q_kPa", job.held_q_kPa);
+      }
+    }
+    t.reject_unknown_keys();
+    toml::table p = shared;
+    p.insert_or_assign("start", toml::table{{"state", runs + "/" + study.jobs[job.depends_on].name + "/consolidated.state"}});
+    p.insert_or_assign("stages", stages);
+    job.protocol_text = to_text(p);
+    study.jobs.push_back(std::move(job));
+  }
+  root.erase("stages");
+  reader.mark_used("stages");
+  reader.mark_used("protocol");
+  reader.mark_used("report");  // read by the report (scripts/study_report.py)
+  reader.reject_unknown_keys();
+
+  // Each job's protocol through the protocol reader, before any work.
+  const std::string check_dir = std::filesystem::temp_directory_path().string() + fmt::format("/grainlab-study-check-{}", ::getpid());
+  std::filesystem::create_directories(check_dir);
+  for (const StudyJob& job : study.jobs) {
+    const std::string path = check_dir + "/" + job.name + ".toml";
+    std::ofstream(path) << job.protocol_text;
+    try {
+      load_protocol(path);
+    } catch (const ConfigError& e) {
+      std::filesystem::remove_all(check_dir);
+      throw ConfigError(fmt::format("{}: job '{}' ({}): {}", file, job.name, job_kind_name(job.kind), e.what()));
+    }
+  }
+  std::filesystem::remove_all(check_dir);
+  return study;
+}
+
+}  // namespace grainlab
