@@ -68,6 +68,17 @@ def eta(row, which):
     return q / p if p and math.isfinite(p) and p != 0 else math.nan
 
 
+def finite_or_none(v):
+    """JSON has no NaN: non-finite numbers become null, recursively."""
+    if isinstance(v, float):
+        return v if math.isfinite(v) else None
+    if isinstance(v, dict):
+        return {k: finite_or_none(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [finite_or_none(x) for x in v]
+    return v
+
+
 def fmt(v, digits=3):
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "–"
@@ -247,7 +258,7 @@ def main(argv):
     data = {"study": state.get("title"), "wall_seconds": state.get("wall_seconds"), "specimens": specimens,
             "tests": tests, "instability_lines": lines, "paper": paper}
     with open(os.path.join(out_dir, "report-data.json"), "w", encoding="utf-8") as f:
-        json.dump(data, f, indent=1, default=lambda v: None)
+        json.dump(finite_or_none(data), f, indent=1, allow_nan=False)
         f.write("\n")
 
     L = []

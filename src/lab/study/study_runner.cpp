@@ -181,6 +181,7 @@ void StudyRun::start(std::size_t k) {
   states_[k].status = "running";
   ++states_[k].sessions;
   if (!options_.quiet) fmt::print("study: started {} ({}{})\n", job.name, job_kind_name(job.kind), args[1] == "resume" ? ", resumed" : "");
+  std::fflush(stdout);
 }
 
 void StudyRun::finished(const Running& r, int code) {
@@ -194,6 +195,7 @@ void StudyRun::finished(const Running& r, int code) {
       fmt::print(stderr, "study: {} failed (exit {}); its log: {}\n  {}\n", spec_.jobs[r.job].name, code,
                  log_path(r.job), last_line(log_path(r.job)));
   }
+  std::fflush(stdout);
   // A failed job does not start its dependants.
   if (s.status == "failed")
     for (std::size_t k = 0; k < spec_.jobs.size(); ++k)
@@ -376,6 +378,7 @@ int run_study(const std::string& file, const std::string& directory, StudyRunOpt
   if (!options.quiet)
     fmt::print("study {}: {} jobs ({} side by side, {} threads each) in {}\n", spec.title.empty() ? file : spec.title,
                spec.jobs.size(), options.study.jobs, options.study.threads_per_job, dir);
+  std::fflush(stdout);
   StudyRun run(spec, dir, options, stored);
   return run.run();
 }

@@ -1,0 +1,189 @@
+// `grainlab study` on a study of seconds: two specimens, three CSD tests branched from them,
+// two jobs side by side. The report's numbers are the jobs' own; an interrupted and resumed
+// study gives the same report; a directory holding a study and a changed study are refused.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "support/files.hpp"
+
+namespace {
+
+std::string dir() { return grainlab::test::temp_folder("grainlab-study-tests"); }
+
+int shell(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+nlohmann::json load(const std::string& path) { return nlohmann::json::parse(grainlab::test::read_file(path)); }
+
+const std::string kBinary = GRAINLAB_BINARY;
+const std::string kReportScript = std::string("GRAINLAB_REPORT_SCRIPT=") + GRAINLAB_SOURCE_DIR + "/scripts/study_report.py ";
+
+const char* kStudy = R"(
+[study]
+title = "tiny CSD study"
+
+[protocol.specimen]
+particles = 400
+grading_diameter_mm = [0.15, 0.30]
+grading_passing_percent = [0.0, 100.0]
+allow_small_diameter_ratio = true
+p0_kPa = 200.0
+growth_steps = 2000
+
+[protocol.output]
+every = 200
+checkpoint_every = 2000
+progress_seconds = 1.0
+
+[[specimens]]
+name = "dense"
+compaction_friction = 0.0
+
+[[specimens]]
+name = "loose"
+compaction_friction = 0.3
+seed = 2
+
+[[stages]]
+name = "drained"
+type = "drained"
+axial_strain_rate = 5.0
+[stages.stop]
+q_kPa = 1.0
+axial_strain = 0.05
+
+[[stages]]
+name = "csd"
+type = "csd"
+csd_mode = "mean_stress_ramp"
+mean_stress_rate_kPa_s = 40000.0
+[stages.stop]
+q_below_fraction = 0.8
+max_steps = 20000
+
+[[tests]]
+name = "dense-q60"
+specimen = "dense"
+q_kPa = 60.0
+
+[[tests]]
+name = "dense-q80"
+specimen = "dense"
+q_kPa = 80.0
+
+[[tests]]
+name = "loose-q60"
+specimen = "loose"
+q_kPa = 60.0
+
+[[report.groups]]
+name = "dense"
+title = "dense specimen"
+tests = ["dense-q60", "dense-q80"]
+)";
+
+std::string study_file() {
+  const std::string path = dir() + "/tiny-study.toml";
+  std::ofstream(path) << kStudy;
+  return path;
+}
+
+}  // namespace
+
+TEST(Study, RunsJobsSideBySideAndTheReportHoldsTheJobsNumbers) {
+  const std::string d = dir() + "/run";
+  std::filesystem::remove_all(d);
+  const std::string log = dir() + "/run.log";
+  ASSERT_EQ(shell(kReportScript + kBinary + " study " + study_file() + " -o " + d + " -j 2 --threads-per-job 1 > " + log +
+                  " 2>&1"),
+            0)
+      << grainlab::test::read_file(log);
+  const nlohmann::json state = load(d + "/study.json");
+  ASSERT_EQ(state["jobs"].size(), 5u);  // two preparations, three tests
+  for (const auto& job : state["jobs"]) EXPECT_EQ(job["status"], "done") << job.dump();
+  // Every test started from its specimen's consolidated state.
+  const std::string test_protocol = grainlab::test::read_file(d + "/jobs/loose-q60.toml");
+  EXPECT_NE(test_protocol.find(d + "/runs/prepare-loose/consolidated.state"), std::string::npos) << test_protocol;
+
+  const nlohmann::json report = load(d + "/report/report-data.json");
+  for (const char* name : {"dense", "loose"}) {
+    const nlohmann::json prep = load(d + "/runs/prepare-" + std::string(name) + "/summary.json")["preparation"];
+    const nlohmann::json& s = report["specimens"][name];
+    EXPECT_EQ(s["void_ratio_interior"], prep["void_ratio_interior"]);  // copied, not recomputed
+    EXPECT_EQ(s["deviatoric_fabric"], prep["deviatoric_fabric"]);
+  }
+  ASSERT_EQ(report["tests"].size(), 3u);
+  for (const auto& t : report["tests"]) {
+    const nlohmann::json summary = load(d + "/runs/" + t["name"].get<std::string>() + "/summary.json");
+    const nlohmann::json& csd = summary["stages"][1];
+    ASSERT_EQ(csd["type"], "csd");
+    EXPECT_EQ(t["stop_reason"], csd["stop_reason"]);
+    EXPECT_EQ(t["summary_onset"], csd["instability"]["sustained"]);
+    if (!csd["instability"]["sustained"].is_null()) {
+      // The onset's contact stress from the series row at the onset step (6 decimals in kPa)
+      // equals the run's own summary (full precision).
+      const double p = csd["instability"]["sustained"]["p_kPa"], q = csd["instability"]["sustained"]["q_kPa"];
+      EXPECT_NEAR(t["onset"]["p_contacts_kPa"].get<double>(), p, 1e-6);
+      EXPECT_NEAR(t["onset"]["q_contacts_kPa"].get<double>(), q, 1e-6);
+      std::printf("  %s: onset p' = %.2f kPa, q = %.2f kPa, eta contacts %.3f, walls %.3f, interior %.3f\n",
+                  t["name"].get<std::string>().c_str(), p, q, t["onset"]["eta_contacts"].get<double>(),
+                  t["onset"]["eta_walls"].get<double>(), t["onset"]["eta_interior"].get<double>());
+    }
+    // The held q is the test's q as the drained stage reached it (stop at q >= q_kPa).
+    EXPECT_GE(csd["held_q_kPa"].get<double>(), t["held_q_kPa"].get<double>());
+  }
+  const std::string md = grainlab::test::read_file(d + "/report/reproduction.md");
+  for (const char* text : {"## Specimens", "## CSD tests", "## Instability lines", "dense-q60", "dense-q80", "loose-q60",
+                           "reproduction_figures/dense/q_p.png"})
+    EXPECT_NE(md.find(text), std::string::npos) << text;
+  EXPECT_TRUE(std::filesystem::is_regular_file(d + "/report/reproduction_figures/dense/q_p.png"));
+  EXPECT_TRUE(std::filesystem::is_regular_file(d + "/report/reproduction_figures/eta_e_instability.svg"));
+
+  // The directory holds a study: a second start is refused (use --resume); a changed study
+  // cannot resume it.
+  EXPECT_EQ(shell(kReportScript + kBinary + " study " + study_file() + " -o " + d + " > " + log + " 2>&1"), 2);
+  EXPECT_NE(grainlab::test::read_file(log).find("already holds a study"), std::string::npos);
+  std::string changed = kStudy;
+  changed.replace(changed.find("q_kPa = 80.0"), 12, "q_kPa = 90.0");
+  const std::string changed_file = dir() + "/changed-study.toml";
+  std::ofstream(changed_file) << changed;
+  EXPECT_EQ(shell(kReportScript + kBinary + " study " + changed_file + " -o " + d + " --resume > " + log + " 2>&1"), 2);
+  EXPECT_NE(grainlab::test::read_file(log).find("job 'dense-q80' differs"), std::string::npos)
+      << grainlab::test::read_file(log);
+}
+
+TEST(Study, InterruptedAndResumedGivesTheSameReport) {
+  const std::string whole = dir() + "/whole", parts = dir() + "/parts";
+  std::filesystem::remove_all(whole);
+  std::filesystem::remove_all(parts);
+  const std::string log = dir() + "/resume.log";
+  ASSERT_EQ(shell(kReportScript + kBinary + " study " + study_file() + " -o " + whole + " -j 2 --threads-per-job 1 > " +
+                  log + " 2>&1"),
+            0);
+  // SIGINT while jobs run: every job stops at a checkpoint, the study exits 3.
+  const int code = shell(kReportScript + "timeout -s INT 6 " + kBinary + " study " + study_file() + " -o " + parts +
+                         " -j 2 --threads-per-job 1 > " + log + " 2>&1");
+  ASSERT_EQ(code, 124) << grainlab::test::read_file(log);  // timeout's code: it had to send the signal
+  EXPECT_NE(grainlab::test::read_file(log).find("resume with: grainlab study"), std::string::npos);
+  ASSERT_EQ(shell(kReportScript + kBinary + " resume " + parts + " > " + log + " 2>&1"), 0)
+      << grainlab::test::read_file(log);
+  const nlohmann::json a = load(whole + "/report/report-data.json"), b = load(parts + "/report/report-data.json");
+  for (std::size_t k = 0; k < a["tests"].size(); ++k) {
+    EXPECT_EQ(a["tests"][k]["onset"], b["tests"][k]["onset"]) << k;
+    EXPECT_EQ(a["tests"][k]["csd_start"], b["tests"][k]["csd_start"]) << k;
+    EXPECT_EQ(a["tests"][k]["qualitative"], b["tests"][k]["qualitative"]) << k;
+  }
+  EXPECT_EQ(a["instability_lines"], b["instability_lines"]);
+  for (const char* name : {"dense", "loose"})
+    EXPECT_EQ(a["specimens"][name]["void_ratio_interior"], b["specimens"][name]["void_ratio_interior"]);
+}
