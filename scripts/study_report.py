@@ -145,6 +145,24 @@ def qualitative(rows, csd, onset_step):
     return q_out
 
 
+def onset_with_rule(rows, csd_name, k):
+    """The onset as the runner defines it (the first window of the first run of k consecutive
+    windows with W2^P < 0, lab/instability.hpp), for any k, re-read from the series."""
+    run_start, run = None, 0
+    for r in rows:
+        if r["stage"] != csd_name or not (r.get("w2_window_steps", 0) > 0):
+            continue
+        if r["w2_particle_scale_J"] < 0:
+            if run == 0:
+                run_start = r
+            run += 1
+            if run == k:
+                return run_start
+        else:
+            run = 0
+    return None
+
+
 def through_origin_slope(points):
     """Least squares q = eta p through the origin."""
     sxx = sum(p * p for p, _ in points)
@@ -230,6 +248,10 @@ def main(argv):
             t["first_negative"] = state_of(rows, first["step"]) if first else None
             t["summary_onset"] = sustained  # as the run wrote it (contact stresses)
             t["qualitative"] = qualitative(rows, csd, sustained["step"] if sustained else None)
+            t["onset_by_rule"] = {}
+            for k in (1, 2, 3, 5):
+                r = onset_with_rule(rows, csd["name"], k)
+                t["onset_by_rule"][str(k)] = state_of(rows, r["step"]) if r else None
             inertial = [r["inertial_number"] for r in rows if math.isfinite(r.get("inertial_number", math.nan))]
             t["max_inertial_number"] = max(inertial) if inertial else math.nan
         tests.append(t)
@@ -319,6 +341,39 @@ def main(argv):
                  f"{q.get('axial_strain_min_minus_start', math.nan):.2e} | {q.get('csd_steps', '–')} | "
                  f"{q.get('a_n_peak_after_onset', '–')}, {q.get('a_n_end_below_peak', '–')} | "
                  f"{fmt(q.get('a_c_growth_after_onset'), 4)} |")
+    L.append("\n## The onset and the 'sustained' rule\n")
+    L.append("η at the onset (walls / contacts) when the onset is the first of k consecutive negative W2^P windows "
+             "(the runs use k = 3), re-read from each series.\n")
+    L.append("| test | k = 1 | k = 2 | k = 3 | k = 5 |")
+    L.append("|---|---|---|---|---|")
+    for t in tests:
+        cells = []
+        for k in ("1", "2", "3", "5"):
+            o = (t.get("onset_by_rule") or {}).get(k)
+            cells.append(f"{fmt(o['eta_walls'])} / {fmt(o['eta_contacts'])}" if o else "–")
+        L.append(f"| {t['name']} | " + " | ".join(cells) + " |")
+    sensitivity = report_cfg.get("sensitivity", [])
+    if sensitivity:
+        L.append("\n## Sensitivity of the onset to what the paper leaves open\n")
+        L.append("| factor | value | test | onset η walls | contacts | interior | p' walls (kPa) |")
+        L.append("|---|---|---|---|---|---|---|")
+        by_name = {t["name"]: t for t in tests}
+        data["sensitivity"] = []
+        for f in sensitivity:
+            etas = []
+            for label, name in zip(f["labels"], f["tests"]):
+                o = (by_name.get(name) or {}).get("onset")
+                L.append(f"| {f['factor']} | {label} | {name} | " + (
+                    f"{fmt(o['eta_walls'])} | {fmt(o['eta_contacts'])} | {fmt(o['eta_interior'])} | {fmt(o['p_walls_kPa'], 1)} |"
+                    if o else "no onset | – | – | – |"))
+                if o:
+                    etas.append(o["eta_walls"])
+            spread = max(etas) - min(etas) if len(etas) > 1 else math.nan
+            L.append(f"| {f['factor']} | spread (walls) | | {fmt(spread)} | | | |")
+            data["sensitivity"].append({"factor": f["factor"], "tests": f["tests"], "spread_eta_walls": spread})
+        with open(os.path.join(out_dir, "report-data.json"), "w", encoding="utf-8") as fjson:
+            json.dump(finite_or_none(data), fjson, indent=1, allow_nan=False)
+            fjson.write("\n")
     L.append("\n## Figures\n")
     for g in groups:
         if g["name"] not in figures:

@@ -139,6 +139,8 @@ TEST(Study, RunsJobsSideBySideAndTheReportHoldsTheJobsNumbers) {
                   t["name"].get<std::string>().c_str(), p, q, t["onset"]["eta_contacts"].get<double>(),
                   t["onset"]["eta_walls"].get<double>(), t["onset"]["eta_interior"].get<double>());
     }
+    // The report re-reads the onset from the series with the runner's rule (k = 3): the same row.
+    EXPECT_EQ(t["onset_by_rule"]["3"], t["onset"]);
     // The held q is the test's q as the drained stage reached it (stop at q >= q_kPa).
     EXPECT_GE(csd["held_q_kPa"].get<double>(), t["held_q_kPa"].get<double>());
   }

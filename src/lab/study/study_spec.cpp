@@ -92,8 +92,11 @@ StudySpec load_study(const std::string& file, const StudyOptions& options, const
     toml::table specimen = base_specimen;
     toml::table overrides = t.raw();
     overrides.erase("name");
+    overrides.erase("protocol");
     merge_into(specimen, overrides);
     toml::table p = base;
+    // A specimen's own protocol keys (e.g. [specimens.protocol.wall_material]) over the shared ones.
+    if (const toml::table* own = t.raw()["protocol"].as_table()) merge_into(p, *own);
     p.insert_or_assign("specimen", specimen);
     job.protocol_text = to_text(p);
     study.jobs.push_back(std::move(job));
@@ -133,8 +136,14 @@ StudySpec load_study(const std::string& file, const StudyOptions& options, const
         (*stage)["stop"].as_table()->insert_or_assign("q_kPa", job.held_q_kPa);
       }
     }
-    t.reject_unknown_keys();
     toml::table p = shared;
+    // A test's own protocol keys (e.g. [tests.protocol.output] every = 250) over the shared ones.
+    if (const toml::table* own = t.raw()["protocol"].as_table()) {
+      merge_into(p, *own);
+      p.erase("specimen");
+      t.mark_used("protocol");
+    }
+    t.reject_unknown_keys();
     p.insert_or_assign("start", toml::table{{"state", runs + "/" + study.jobs[job.depends_on].name + "/consolidated.state"}});
     p.insert_or_assign("stages", stages);
     job.protocol_text = to_text(p);
