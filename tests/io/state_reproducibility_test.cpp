@@ -1,0 +1,257 @@
+// Reproducible files: two identical protocol runs write byte-identical state files, and the
+// same checkpoints; saving one model twice, or after a load, gives the same bytes; a state file
+// keeps the periodic cell and the sort schedule (io/state_file.hpp, lab/checkpoint.hpp).
+//
+// Every comparison is exact (byte for byte, tolerance 0), with one stated exception: a
+// checkpoint's run block carries the summaries of the finished stages and the preparation
+// report, and those hold wall-clock seconds ("wall_seconds"), which no two runs share. The
+// checkpoints are compared byte for byte everywhere else (the model part and every binary field
+// of the run block) and their JSON documents after removing the "wall_seconds" keys.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "io/binary_io.hpp"
+#include "io/state_file.hpp"
+#include "lab/checkpoint.hpp"
+#include "lab/triaxial/protocol.hpp"
+#include "lab/triaxial/triaxial_lab.hpp"
+#include "support/files.hpp"
+#include "support/models.hpp"
+
+using namespace grainlab;
+
+namespace {
+
+std::string temp_dir() { return grainlab::test::temp_folder("grainlab-reproducibility-tests"); }
+
+// The small specimen of tests/lab/triaxial_protocol_test.cpp (400 spheres, D/d_max ~ 5 with
+// the override), a drained stage to q = 40 kPa and a CSD ramp of 600 steps, with periodic
+// checkpoints (every 500 steps, all kept) and ParaView snapshots (in the run block).
+const char* kProtocol = R"(
+[specimen]
+particles = 400
+grading_diameter_mm = [0.15, 0.30]
+grading_passing_percent = [0.0, 100.0]
+allow_small_diameter_ratio = true
+p0_kPa = 200.0
+compaction_friction = 0.1
+growth_steps = 2000
+seed = 3
+
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 5.0
+save_state = "sheared.state"
+[stages.stop]
+q_kPa = 40.0
+
+[[stages]]
+name = "csd"
+type = "csd"
+csd_mode = "mean_stress_ramp"
+mean_stress_rate_kPa_s = 20000.0
+save_state = "csd.state"
+[stages.stop]
+max_steps = 600
+
+[output]
+every = 100
+vtk_every = 1000
+checkpoint_every = 500
+checkpoints_kept = 100
+)";
+
+std::vector<char> file_bytes(const std::string& path) {
+  const std::string text = grainlab::test::read_file(path);
+  return {text.begin(), text.end()};
+}
+
+std::string run_protocol(const std::string& name) {
+  const std::string dir = temp_dir() + "/" + name;
+  std::filesystem::remove_all(dir);
+  const std::string file = grainlab::test::write_file(temp_dir(), "protocol.toml", kProtocol);
+  TriaxialTest test(load_protocol(file), dir);
+  test.quiet = true;
+  test.run();
+  return dir;
+}
+
+// The run block (StageRunner::write_checkpoint, lab/stage_runner.cpp) cut into its binary
+// fields, byte for byte, and its three JSON documents (finished stages, warnings, preparation).
+struct RunBlock {
+  std::vector<std::string> binary;
+  std::vector<nlohmann::json> documents;
+};
+
+RunBlock split_run_block(const std::vector<char>& block) {
+  BinaryReader r(block.data(), block.size());
+  RunBlock out;
+  std::size_t mark = 0;
+  auto offset = [&] { return block.size() - r.remaining(); };
+  auto cut = [&] {
+    out.binary.emplace_back(block.data() + mark, offset() - mark);
+    mark = offset();
+  };
+  EXPECT_EQ(r.pod<std::uint32_t>(), kRunBlockVersion);
+  r.vec<char>();                                   // the wing's state
+  r.pod<std::uint64_t>();                          // the stage to continue with
+  if (r.pod<std::uint8_t>()) read_stage_state(r);  // its runtime, mid-stage
+  cut();
+  for (int k = 0; k < 3; ++k) {
+    out.documents.push_back(nlohmann::json::parse(r.str()));
+    mark = offset();
+  }
+  r.pod<std::uint8_t>();
+  read_work_snapshot(r);   // the second-order work window start
+  r.vec<char>();           // the wing's series state
+  r.pod<std::uint64_t>();  // series.csv size
+  if (r.pod<std::uint8_t>()) {
+    r.vec<Vec3>();
+    r.vec<double>();
+    r.vec<std::int32_t>();
+  }
+  cut();
+  EXPECT_TRUE(r.at_end()) << "run block layout changed: update split_run_block";
+  return out;
+}
+
+// The document without its wall-clock values.
+nlohmann::json without_wall_clock(nlohmann::json j) {
+  if (j.is_object()) {
+    j.erase("wall_seconds");
+    for (auto& [key, value] : j.items()) value = without_wall_clock(value);
+  } else if (j.is_array()) {
+    for (auto& value : j) value = without_wall_clock(value);
+  }
+  return j;
+}
+
+// Compares two checkpoints as stated at the top; returns the offset of the first raw byte that
+// differs (the file size if none).
+std::size_t expect_same_checkpoint(const std::string& a, const std::string& b) {
+  const std::vector<char> bytes_a = file_bytes(a), bytes_b = file_bytes(b);
+  Simulation sim_a, sim_b;
+  std::vector<char> block_a, block_b;
+  load_state(a, sim_a, block_a);
+  load_state(b, sim_b, block_b);
+  // The model part: everything before the run block (its 8-byte length, the block, the checksum).
+  const std::size_t model_a = bytes_a.size() - 16 - block_a.size(), model_b = bytes_b.size() - 16 - block_b.size();
+  EXPECT_EQ(model_a, model_b) << a;
+  EXPECT_TRUE(std::equal(bytes_a.begin(), bytes_a.begin() + model_a, bytes_b.begin(), bytes_b.begin() + model_b))
+      << a << ": model part differs";
+  const RunBlock run_a = split_run_block(block_a), run_b = split_run_block(block_b);
+  EXPECT_EQ(run_a.binary, run_b.binary) << a << ": run block binary fields differ";
+  EXPECT_EQ(run_a.documents.size(), run_b.documents.size());
+  for (std::size_t k = 0; k < run_a.documents.size() && k < run_b.documents.size(); ++k)
+    EXPECT_EQ(without_wall_clock(run_a.documents[k]).dump(), without_wall_clock(run_b.documents[k]).dump())
+        << a << ": document " << k;
+  const std::size_t common = std::min(bytes_a.size(), bytes_b.size());
+  std::size_t first_difference = common;
+  for (std::size_t k = 0; k < common && first_difference == common; ++k)
+    if (bytes_a[k] != bytes_b[k]) first_difference = k;
+  EXPECT_GE(first_difference, model_a) << a << ": raw bytes differ before the run block";
+  return first_difference;
+}
+
+std::vector<std::string> file_names(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+}  // namespace
+
+TEST(StateReproducibility, TwoIdenticalRunsWriteIdenticalStatesAndCheckpoints) {
+  const std::string first = run_protocol("first"), second = run_protocol("second");
+  // State files: byte for byte.
+  for (const char* name : {"consolidated.state", "sheared.state", "csd.state"}) {
+    const std::vector<char> a = file_bytes(first + "/" + name), b = file_bytes(second + "/" + name);
+    std::printf("  %s: %zu and %zu bytes, %s\n", name, a.size(), b.size(), a == b ? "identical" : "DIFFERENT");
+    ASSERT_GT(a.size(), 1000u) << name;
+    EXPECT_TRUE(a == b) << name;
+  }
+  EXPECT_EQ(grainlab::test::read_file(first + "/series.csv"), grainlab::test::read_file(second + "/series.csv"));
+  // Checkpoints: the same files, the same bytes but for the wall-clock seconds.
+  const std::vector<std::string> names = file_names(first + "/checkpoints");
+  EXPECT_EQ(names, file_names(second + "/checkpoints"));
+  EXPECT_GE(names.size(), 5u) << "periodic and stage-end checkpoints";
+  for (const std::string& name : names) {
+    const std::string a = first + "/checkpoints/" + name;
+    const std::size_t first_difference = expect_same_checkpoint(a, second + "/checkpoints/" + name);
+    std::printf("  checkpoints/%s: %zu bytes, model part identical, run block identical without \"wall_seconds\" "
+                "(first raw difference at byte %zu)\n",
+                name.c_str(), file_bytes(a).size(), first_difference);
+  }
+}
+
+TEST(StateReproducibility, SavingOneModelTwiceOrAfterALoadGivesTheSameBytes) {
+  const std::string dir = temp_dir() + "/first";
+  if (!std::filesystem::exists(dir + "/sheared.state")) run_protocol("first");
+  Simulation sim;
+  std::vector<char> extra;
+  load_state(dir + "/sheared.state", sim, extra);
+  save_state(temp_dir() + "/once.state", sim, extra);
+  save_state(temp_dir() + "/twice.state", sim, extra);
+  const std::vector<char> original = file_bytes(dir + "/sheared.state");
+  const std::vector<char> once = file_bytes(temp_dir() + "/once.state"), twice = file_bytes(temp_dir() + "/twice.state");
+  std::printf("  %zu bytes: saved twice %s, saved after loading %s\n", once.size(), once == twice ? "identical" : "DIFFERENT",
+              once == original ? "identical" : "DIFFERENT");
+  EXPECT_TRUE(once == twice);
+  EXPECT_TRUE(once == original) << "load + save must reproduce the file";
+}
+
+TEST(StateReproducibility, StateFileKeepsThePeriodicCellAndTheSortSchedule) {
+  using namespace grainlab::test;
+  Simulation sim;
+  sim.materials = {grain_material(0.3)};
+  PeriodicBox box;
+  box.lo = {-1e-3, 0, 2e-3};
+  box.hi = {1e-3, 1.5e-3, 4e-3};
+  box.periodic = {true, false, true};
+  sim.settings.periodic = box;
+  sim.settings.sort_every = 37;
+  sim.settings.time_step = 1e-8;
+  sim.settings.skin = 1e-5;
+  // Two spheres (R = 0.1 mm) 0.099 mm inside the x faces: touching across them, 2 um overlap.
+  sim.particles.add({1e-3 - 0.99e-4, 0.5e-3, 3e-3}, 1e-4, {}, {}, 0, sim.materials[0].density);
+  sim.particles.add({-1e-3 + 0.99e-4, 0.5e-3, 3e-3}, 1e-4, {}, {}, 0, sim.materials[0].density);
+  sim.initialize();
+  ASSERT_EQ(sim.contact_count(), 1u);
+  const std::string path = temp_dir() + "/periodic.state";
+  save_state(path, sim, {});
+  Simulation loaded;
+  std::vector<char> extra;
+  load_state(path, loaded, extra);
+  ASSERT_TRUE(loaded.settings.periodic.has_value());
+  EXPECT_EQ(loaded.settings.periodic->lo, box.lo);
+  EXPECT_EQ(loaded.settings.periodic->hi, box.hi);
+  EXPECT_EQ(loaded.settings.periodic->periodic, box.periodic);
+  EXPECT_EQ(loaded.settings.sort_every, 37u);
+  EXPECT_EQ(loaded.contact_count(), 1u) << "the contact across the face is found again";
+  // One step of each: the same state, bit for bit.
+  sim.advance();
+  loaded.advance();
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) {
+    EXPECT_EQ(sim.particles.position[i], loaded.particles.position[i]);
+    EXPECT_EQ(sim.particles.force[i], loaded.particles.force[i]);
+  }
+  // Without a cell, none comes back.
+  Simulation open;
+  open.materials = sim.materials;
+  open.particles.add({0, 0, 0}, 1e-4, {}, {}, 0, sim.materials[0].density);
+  open.settings.time_step = 1e-8;
+  open.initialize();
+  save_state(path, open, {});
+  load_state(path, loaded, extra);
+  EXPECT_FALSE(loaded.settings.periodic.has_value());
+  EXPECT_EQ(loaded.settings.sort_every, open.settings.sort_every);
+}
