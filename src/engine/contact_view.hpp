@@ -5,7 +5,7 @@
 // rows. It owns the conventions, so that no reader can get them wrong:
 //   pair (i, j), i < j by array index: branch l = x_j - x_i by minimum image in a periodic
 //   cell, unit normal n = l / |l| (from i to j), force_on_j = force on j by i (force on i is
-//   its negative; f.n < 0 in compression);
+//   its negative; f.n > 0 in compression: the force pushes j away from i);
 //   wall contact: the normal points from the wall surface to the particle centre, the contact
 //   point lies at R - delta/2 from the centre along -n (walls/wall_forces.hpp, the geometry the
 //   force used), force_on_particle is the force on the particle by the wall.
