@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Side-by-side speed of grainlab and LAMMPS on the standard workload (bench/README in the
-# shared benchmark folder; the same packing, material, time step and step counts), at 1 and
+# Side-by-side speed of grainlab and LAMMPS on the standard workload (bench/: the same packing,
+# material, time step and step counts for both codes), at 1 and
 # 2 threads (grainlab, OpenMP) / MPI ranks (LAMMPS). Figure of merit: microseconds per
 # particle-step of the timed steps. LAMMPS's figure is its own "Loop time of X on P procs for
 # N steps with M atoms" of the timed run (between the TIMED_PHASE_START/END prints).
