@@ -1,6 +1,6 @@
 #pragma once
 // The one contact resolution used by grain–grain and grain–wall contacts alike.
-// Convention (physics.md §1.1): the contact is between body i and body j (j = the particle for
+// Convention (docs/physics.md §1.1): the contact is between body i and body j (j = the particle for
 // wall contacts), `normal` is the unit vector from i towards j, `relative_velocity` is the
 // velocity of j relative to i at the contact point; the force returned acts on j.
 #include <algorithm>
@@ -29,7 +29,7 @@ struct ContactResult {
   bool sliding;                // Coulomb cap active this step
 };
 
-// Bring the stored tangential force into the current tangent plane (physics.md §1.5):
+// Bring the stored tangential force into the current tangent plane (docs/physics.md §1.5):
 // twist about the normal as YADE's ScGeom::rotate (F_s += theta n x F_s), then the
 // small-rotation "tumbling" correction by projection onto the new tangent plane with the
 // magnitude restored (Luding 2008 eq. 17, LAMMPS gk_rotate_rescale_vec). To first order in
@@ -61,7 +61,7 @@ inline double contact_normal_force(const ContactProperties& props, const Elastic
   return el.normal_force;
 }
 
-// Incremental tangential force with Coulomb cap, PFC/YADE form (physics.md §1.4 (A)):
+// Incremental tangential force with Coulomb cap, PFC/YADE form (docs/physics.md §1.4 (A)):
 //   F_s <- rotate(F_s) - k_t v_t dt ;  if |F_s| > mu F_n : F_s <- mu F_n F_s/|F_s|.
 template <class Law, bool Dashpot>
 inline ContactResult resolve_contact(const ContactProperties& props, const ContactGeometry& g, Vec3& shear_force,

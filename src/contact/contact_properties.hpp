@@ -1,6 +1,6 @@
 #pragma once
 // Effective elastic properties of a contact between two materials, precomputed once per
-// material pair (and per material for wall contacts). Sources in physics.md §1.2–§1.3.
+// material pair (and per material for wall contacts). Sources in docs/physics.md §1.2–§1.3.
 #include <cmath>
 #include <vector>
 
@@ -10,7 +10,7 @@ namespace grainlab {
 
 enum class ContactLaw { hertz_mindlin, linear_spring };
 
-// How a wall enters a particle–wall contact (physics.md §1.3):
+// How a wall enters a particle–wall contact (docs/physics.md §1.3):
 //  elastic_half_space: the wall is an elastic half-space of its own material, R* = R_particle
 //                      (PFC 5 `hertz` and LAMMPS walls; with the wall of the particle's
 //                      material this is PFC 5 exactly). Default.

@@ -1,6 +1,6 @@
 #pragma once
 // Hertz normal force + Mindlin no-slip tangential stiffness, as PFC's `hertz` model and
-// YADE's Law2_ScGeom_MindlinPhys_Mindlin define them (physics.md §1.3–§1.4).
+// YADE's Law2_ScGeom_MindlinPhys_Mindlin define them (docs/physics.md §1.3–§1.4).
 #include <cmath>
 
 #include "contact/contact_properties.hpp"

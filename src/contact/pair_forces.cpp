@@ -52,7 +52,7 @@ inline bool contact_kinematics(const Vec3& branch, double ri, double rj, const V
   const double distance = std::sqrt(distance2);
   const double overlap = touching ? contact_distance - distance : 0.0;  // delta = R_i + R_j - d
   const Vec3 normal = branch * (1.0 / distance);                        // n, i -> j
-  out.lever_i = ri - 0.5 * overlap;                                     // contact point mid-lens (physics.md §1.1)
+  out.lever_i = ri - 0.5 * overlap;  // contact point mid-lens (docs/physics.md §1.1)
   out.lever_j = rj - 0.5 * overlap;
   ContactGeometry& g = out.geometry;
   g.overlap = overlap;

@@ -1,5 +1,5 @@
 #pragma once
-// Contact forces between particles over the Verlet list (physics.md §1, §10 step 2).
+// Contact forces between particles over the Verlet list (docs/physics.md §1, §10 step 2).
 #include <cstdint>
 #include <vector>
 

@@ -1,5 +1,5 @@
 #pragma once
-// PFC-style wall servo (physics.md §4.1; PFC `wall servo`): the wall moves towards the
+// PFC-style wall servo (docs/physics.md §4.1; PFC `wall servo`): the wall moves towards the
 // specimen with v = G (F_target - F_measured), G = alpha / (K_c dt), K_c = sum of the normal
 // tangent stiffnesses of the wall's contacts, |v| <= v_max. With alpha < 1 the servo closes a
 // fraction alpha of the force error per step; with no contacts the wall approaches at v_max.
@@ -9,7 +9,8 @@
 namespace grainlab {
 
 struct ServoSettings {
-  double gain_factor = 0.5;      // alpha (PFC default 0.8; physics.md §12.5 advises <= 0.8, lower for alpha_damp = 0.1)
+  // alpha (PFC default 0.8; docs/physics.md §12.5 advises <= 0.8, lower for alpha_damp = 0.1)
+  double gain_factor = 0.5;
   double max_strain_rate = 5.0;  // 1/s: v_max = max_strain_rate * (specimen height or radius)
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-// The DEM model and its step loop (physics.md §10):
+// The DEM model and its step loop (docs/physics.md §10):
 //   neighbour search -> contact forces and applied loads -> wall forces -> integration with
 //   local damping -> wall motion.
 // Boundary control (servo walls, stress paths) acts between steps by setting wall velocities.

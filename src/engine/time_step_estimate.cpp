@@ -30,7 +30,7 @@ TimeStepEstimate estimate_time_step(const Simulation& sim) {
   }
   e.rayleigh = rayleigh < inf ? rayleigh : 0.0;
   e.linear = linear < inf ? linear : 0.0;
-  // Stiffness estimate (PFC's stiffness constraint, physics.md §3.2): sqrt(m_p / sum of the
+  // Stiffness estimate (PFC's stiffness constraint, docs/physics.md §3.2): sqrt(m_p / sum of the
   // normal tangent stiffnesses of its contacts), minimum over particles.
   std::vector<double> k_sum(p.size(), 0.0);
   ContactView(sim).for_each_pair([&](const PairContact& c) {

@@ -6,7 +6,7 @@
 
 namespace grainlab {
 
-// Leapfrog (PFC/YADE NewtonIntegrator, physics.md §1.6) with Cundall local damping (§2):
+// Leapfrog (PFC/YADE NewtonIntegrator, docs/physics.md §1.6) with Cundall local damping (§2):
 //   a_k = F_k/m ; a_k *= 1 - alpha sign(a_k (v_k + dt a_k / 2))   (YADE cundallDamp2nd, sign(0) = 0)
 //   v(t+dt/2) = v(t-dt/2) + dt a ; x(t+dt) = x(t) + dt v(t+dt/2)    (same for spins, I = 2/5 m R^2)
 // Blocked degrees of freedom keep their velocity. Gravity is not damped (YADE default).

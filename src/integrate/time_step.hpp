@@ -1,5 +1,5 @@
 #pragma once
-// Critical time step of the Hertz contact law (physics.md §3.1).
+// Critical time step of the Hertz contact law (docs/physics.md §3.1).
 
 namespace grainlab {
 

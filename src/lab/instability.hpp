@@ -1,7 +1,7 @@
 #pragma once
-// Instability onset from the particle-scale second-order work (Nicot et al. 2012; physics.md
-// §6.2): the first series window with W2^P < 0, and the first of kSustainedWindows
-// consecutive negative windows (the onset reported as the instability point).
+// Instability onset from the particle-scale second-order work (Nicot et al. 2012;
+// docs/physics.md §6.2): the first series window with W2^P < 0, and the first of
+// kSustainedWindows consecutive negative windows (the onset reported as the instability point).
 #include "lab/stage_state.hpp"
 
 namespace grainlab {

@@ -24,7 +24,7 @@ struct GradingCurve {
   std::vector<double> diameter;         // m, strictly increasing
   std::vector<double> passing_fraction; // by mass, non-decreasing, first 0, last 1
 
-  // Toyoura-like default (physics.md §8.3: D50 ~ 0.17 mm, Cu ~ 1.7 [from the literature as
+  // Toyoura-like default (docs/physics.md §8.3: D50 ~ 0.17 mm, Cu ~ 1.7 [from the literature as
   // remembered there, Verdugo & Ishihara 1996]): d10 = 0.115 mm, d50 = 0.17 mm, d60 = 0.185 mm
   // (Cu = 1.6), truncated at 0.08 and 0.30 mm. The paper's Fig. 1a is not tabulated.
   static GradingCurve toyoura_like();

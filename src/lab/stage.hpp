@@ -23,7 +23,7 @@ struct StopConditions {
   std::optional<double> time;               // s of stage time
   std::optional<std::uint64_t> max_steps;
   bool equilibrium = false;                 // stresses on target and unbalanced force small
-  bool instability = false;                 // sustained negative W2^P (physics.md §6.2)
+  bool instability = false;                 // sustained negative W2^P (docs/physics.md §6.2)
 };
 
 struct StageSpec {

@@ -48,7 +48,7 @@ AxisymmetricDrive stage_drive(const StageSpec& stage, const StageReferences& ref
     case StageType::csd:
       if (stage.csd_mode == CsdMode::radial_strain) {
         // Lateral boundary moved outward at a set strain rate; the axial servo holds q
-        // (sigma_a = sigma_r + q), so p' falls at constant q (physics.md §4.3).
+        // (sigma_a = sigma_r + q), so p' falls at constant q (docs/physics.md §4.3).
         d.lateral = {DriveMode::strain_rate, 0.0, -stage.radial_expansion_rate};
         d.axial = {DriveMode::stress, lateral_stress + ref.held_q, 0.0};
       } else {

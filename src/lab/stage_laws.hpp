@@ -2,7 +2,7 @@
 // Stage laws: what each stage type asks of an axisymmetric boundary (an axial direction and
 // a lateral one, as in the triaxial cell) at a moment of the stage, given the boundary
 // stresses measured now. Plain functions over plain data: tested without a specimen.
-// The paper's protocol and its CSD path are in physics.md §4.3.
+// The paper's protocol and its CSD path are in docs/physics.md §4.3.
 #include "lab/stage.hpp"
 
 namespace grainlab {

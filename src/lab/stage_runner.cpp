@@ -97,7 +97,7 @@ StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, co
 }
 
 // One series row with the second-order work of the window since the previous row, the
-// quasi-static check and the instability windows (physics.md §6.2).
+// quasi-static check and the instability windows (docs/physics.md §6.2).
 void StageRunner::write_row(const StageSpec* stage, std::size_t index, StageState* state) {
   WorkWindow window;
   WorkSnapshot now = take_work_snapshot(wing_.model());

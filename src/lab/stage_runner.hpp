@@ -26,7 +26,7 @@ struct StageResult {
   std::uint64_t steps = 0;
   double wall_seconds = 0.0, simulated_seconds = 0.0;
   double held_q = 0.0;  // Pa, CSD
-  // At the stage start, and the instability onsets (physics.md §6.2): the first window with
+  // At the stage start, and the instability onsets (docs/physics.md §6.2): the first window with
   // W2^P < 0 and the first of 3 consecutive negative windows; values at the end of that window.
   StatePoint start, first_negative, sustained;
   nlohmann::json end;   // the wing's end-of-stage measures

@@ -34,7 +34,7 @@ Anisotropy compute_anisotropy(const std::vector<Vec3>& normals, const std::vecto
   a.a_c_paper = 7.5 * a.fabric_deviatoric;
   a.a_c_tensor = 7.5 * deviator(a.fabric);  // a^c_ij = (15/2) phi'_ij
   // Force tensors weighted by the contact-normal density: F^n_ij = <f_n n_i n_j / (1 + a^c:nn)>,
-  // F^t_ij = <f_t,i n_j / (1 + a^c:nn)> (physics.md §7.1).
+  // F^t_ij = <f_t,i n_j / (1 + a^c:nn)> (docs/physics.md §7.1).
   Eigen::Matrix3d fn = Eigen::Matrix3d::Zero(), ft = Eigen::Matrix3d::Zero();
   for (std::size_t c = 0; c < normals.size(); ++c) {
     const Eigen::Vector3d n(normals[c].x, normals[c].y, normals[c].z);

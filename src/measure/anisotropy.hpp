@@ -1,5 +1,5 @@
 #pragma once
-// Contact-normal and contact-force anisotropies in 3D (physics.md §7.1; Rothenburg & Bathurst
+// Contact-normal and contact-force anisotropies in 3D (docs/physics.md §7.1; Rothenburg & Bathurst
 // 1989, Ouadfel & Rothenburg 2001, Guo & Zhao 2013), computed from particle–particle contacts.
 #include <Eigen/Dense>
 #include <vector>
@@ -18,7 +18,7 @@ struct Anisotropy {
                   a_t_tensor = Eigen::Matrix3d::Zero();
   double mean_normal_force_weighted = 0;               // f0 = tr F^n, N
   std::size_t contacts = 0;
-  // Stress–force–fabric estimate of q/p: (2/5)(a_c + a_n + 3/2 a_t) (physics.md §7.1).
+  // Stress–force–fabric estimate of q/p: (2/5)(a_c + a_n + 3/2 a_t) (docs/physics.md §7.1).
   double stress_ratio_estimate() const { return 0.4 * (a_c + a_n + 1.5 * a_t); }
 };
 
@@ -30,7 +30,7 @@ Anisotropy compute_anisotropy(const std::vector<Vec3>& normals, const std::vecto
 // From the touching particle–particle contacts of a model.
 Anisotropy measure_anisotropy(const Simulation& sim, const Eigen::Matrix3d& stress);
 
-// Coordination numbers (physics.md §5.4): Z = 2 N_c / N_p and the mechanical coordination
+// Coordination numbers (docs/physics.md §5.4): Z = 2 N_c / N_p and the mechanical coordination
 // number without rattlers Z_m = (2 N_c - N_1) / (N_p - N_0 - N_1) (Thornton 2000).
 struct Coordination {
   double z = 0, z_mechanical = 0;

@@ -1,7 +1,7 @@
 #pragma once
-// Average stress from contact forces (Love–Weber; Bagi 1996; the paper's eq. 1, physics.md
-// §5.1): sigma_ij = (1/V) sum_c f_i l_j, compression positive, with f the force on the particle
-// at the head of the branch vector l. Over the contact view, so the branch of a pair across a
+// Average stress from contact forces (Love–Weber; Bagi 1996; the paper's eq. 1,
+// docs/physics.md §5.1): sigma_ij = (1/V) sum_c f_i l_j, compression positive, with f the force
+// on the particle at the head of the branch vector l. Over the contact view, so the branch of a pair across a
 // periodic face is its minimum image.
 #include <Eigen/Dense>
 
@@ -13,7 +13,7 @@ struct ContactStressSums {
   // sum_c f (x) l over particle–particle contacts (l = x_j - x_i, f = force on j), N m.
   Eigen::Matrix3d pairs = Eigen::Matrix3d::Zero();
   // The same over particle–wall contacts, l = contact point - particle centre and f = force on
-  // the wall: adding it gives the boundary stress in static equilibrium (physics.md §5.1).
+  // the wall: adding it gives the boundary stress in static equilibrium (docs/physics.md §5.1).
   Eigen::Matrix3d walls = Eigen::Matrix3d::Zero();
   std::size_t pair_contacts = 0, wall_contacts = 0;
 };

@@ -1,6 +1,6 @@
 #pragma once
 // Nicot et al. (2012) particle-scale second-order work over an increment window (paper eq. 2,
-// physics.md §6.2):  W2^P = sum_c df^c . dl^c + sum_p df^p . dx^p,
+// docs/physics.md §6.2):  W2^P = sum_c df^c . dl^c + sum_p df^p . dx^p,
 // l^c = x_head - x_tail, f^c = contact force on the tail particle (so that a contact loaded
 // quasi-statically gives df.dl > 0), f^p = resultant force on p (contacts + walls + applied,
 // no damping). Contacts are paired across the window by particle ids; a contact present at

@@ -21,10 +21,10 @@ struct WallContactGeometry {
 WallContactGeometry wall_contact_geometry(const Wall& wall, const Vec3& x);
 
 // Distance from the particle centre to the contact point, along -normal: the middle of the
-// overlap, R - delta/2 (as for two spheres, physics.md §1.1).
+// overlap, R - delta/2 (as for two spheres, docs/physics.md §1.1).
 inline double wall_contact_lever(double radius, double overlap) { return radius - 0.5 * overlap; }
 
-// Contact forces between one wall and its candidate particles (physics.md §10 step 3), added
+// Contact forces between one wall and its candidate particles (docs/physics.md §10 step 3), added
 // to particles.force/torque; the wall's force, stiffness and contact records are refreshed.
 // `properties[m]` are the contact properties of a particle of material m against this wall.
 // `threads`: OpenMP threads of the candidate loop (Settings::threads; 0 = OpenMP default).

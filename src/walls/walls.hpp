@@ -2,7 +2,7 @@
 // Rigid walls with prescribed motion: infinite planes and the inside of a finite cylinder
 // (axis parallel to z). Particle–wall contacts are resolved by the same contact kernel as
 // particle–particle contacts (contact/contact_kernel.hpp), with the wall as body i and the
-// wall's surface as a half-space (physics.md §1.3, §4.2).
+// wall's surface as a half-space (docs/physics.md §1.3, §4.2).
 #include <cstdint>
 #include <limits>
 #include <string>

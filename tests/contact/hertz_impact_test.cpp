@@ -1,4 +1,4 @@
-// Head-on elastic impacts against Hertz theory (physics.md §9, Chung & Ooi 2011 tests 1–2).
+// Head-on elastic impacts against Hertz theory (docs/physics.md §9, Chung & Ooi 2011 tests 1–2).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -84,7 +84,7 @@ TEST(HertzImpact, SphereOnPlaneWall) {
   sim.particles.add({0, 0, radius + 1e-6}, radius, {0, 0, -speed}, {}, 0, sim.materials[0].density);
   sim.walls = {plane_wall({0, 0, 0}, {0, 0, 1})};
   const double mass = sim.particles.mass[0];
-  // Wall as an elastic half-space of the same material, R* = R (PFC 5, physics.md §1.3).
+  // Wall as an elastic half-space of the same material, R* = R (PFC 5, docs/physics.md §1.3).
   const HertzImpact theory = hertz_impact(mass, radius, same_material_effective_youngs(sim.materials[0]), speed);
   sim.settings.time_step = theory.duration / 2000.0;
   sim.settings.skin = 0.1 * radius;

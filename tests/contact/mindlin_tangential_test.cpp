@@ -1,5 +1,5 @@
 // A sphere pressed on a wall by a constant normal force and driven tangentially
-// (physics.md §1.4): Mindlin no-slip stiffness k_t = 8 G* sqrt(R* delta), sliding at mu F_n,
+// (docs/physics.md §1.4): Mindlin no-slip stiffness k_t = 8 G* sqrt(R* delta), sliding at mu F_n,
 // elastic unloading on reversal, no energy created.
 #include <gtest/gtest.h>
 

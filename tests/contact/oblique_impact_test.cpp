@@ -1,4 +1,4 @@
-// Oblique impacts of a sphere on a frictional plane wall (physics.md §9; Chung & Ooi 2011
+// Oblique impacts of a sphere on a frictional plane wall (docs/physics.md §9; Chung & Ooi 2011
 // tests 4–6), against rigid-body impulse theory.
 #include <gtest/gtest.h>
 

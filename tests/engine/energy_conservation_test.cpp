@@ -1,4 +1,4 @@
-// An undamped, frictionless cloud in a closed box keeps its total energy (physics.md §10 check iii).
+// An undamped, frictionless cloud in a closed box keeps its total energy (docs/physics.md §10 check iii).
 #include <gtest/gtest.h>
 
 #include <cstdio>

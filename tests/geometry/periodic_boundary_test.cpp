@@ -41,7 +41,7 @@ Simulation pair_at(const Vec3& x_a, const Vec3& offset, const std::optional<Peri
 
 TEST(PeriodicBoundary, ContactAcrossEachFaceEqualsInteriorContact) {
   const Material m = grain_material(0.3);
-  // Hertz: F = 4/3 E* sqrt(R*) delta^{3/2}, R* = R/2, E* = G/(1-nu) (physics.md §1.2).
+  // Hertz: F = 4/3 E* sqrt(R*) delta^{3/2}, R* = R/2, E* = G/(1-nu) (docs/physics.md §1.2).
   const double analytic = (4.0 / 3.0) * same_material_effective_youngs(m) * std::sqrt(0.5 * kRadius) * std::pow(kOverlap, 1.5);
   const Vec3 directions[] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}, {1, -1, 0}};
   for (Vec3 direction : directions) {

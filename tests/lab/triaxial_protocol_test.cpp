@@ -126,7 +126,7 @@ TEST_F(TriaxialLab, IsotropicConsolidationHoldsTargetAndContactStressMatchesWall
   EXPECT_NEAR(m.axial_stress_bottom / p0, 1.0, 0.01);
   EXPECT_NEAR(m.walls.radial / p0, 1.0, 0.01);
   // At equilibrium the contact stress including the wall contacts equals the boundary stress
-  // (physics.md §5.1 identity) within 3 %, component by component.
+  // (docs/physics.md §5.1 identity) within 3 %, component by component.
   EXPECT_NEAR(m.all_contacts.axial / m.walls.axial, 1.0, 0.03);
   EXPECT_NEAR(m.all_contacts.radial / m.walls.radial, 1.0, 0.03);
   // The paper's particle–particle-only stress is lower by the wall boundary layer (about one
@@ -318,7 +318,7 @@ q_kPa = 120.0
               "%zu contacts paired, %.3f negative\n",
               w.contact_term, w.particle_term, w.particle_scale, w.wall_term,
               std::abs(w.particle_scale - w.wall_term) / scale, w.paired_contacts, w.negative_fraction);
-  // Exact identity (physics.md §6.2): contact sum + particle sum = wall-contact sum, to round-off.
+  // Exact identity (docs/physics.md §6.2): contact sum + particle sum = wall-contact sum, to round-off.
   EXPECT_LT(std::abs(w.particle_scale - w.wall_term), 1e-9 * scale);
   EXPECT_GT(w.particle_scale, 0.0);  // stable drained loading
 
@@ -333,7 +333,7 @@ q_kPa = 120.0
   const double eta = m.contacts.deviator / m.contacts.mean;
   std::printf("  stress-force-fabric: q/p = %.4f, (2/5)(a_c + a_n + 1.5 a_t) = %.4f (a_c %.4f, a_n %.4f, a_t %.4f)\n",
               eta, a.stress_ratio_estimate(), a.a_c, a.a_n, a.a_t);
-  // physics.md §7.1: the relation neglects products of anisotropies (2 % at a ~ 0.3-0.5); the
+  // docs/physics.md §7.1: the relation neglects products of anisotropies (2 % at a ~ 0.3-0.5); the
   // tensors here are not exactly coaxial and the contact sample is small (~1000 contacts): 5 %.
   EXPECT_NEAR(a.stress_ratio_estimate() / eta, 1.0, 0.05);
 }

@@ -1,4 +1,4 @@
-// Fabric and anisotropy on assemblies whose answers are known (physics.md §7).
+// Fabric and anisotropy on assemblies whose answers are known (docs/physics.md §7).
 #include <gtest/gtest.h>
 
 #include <cmath>

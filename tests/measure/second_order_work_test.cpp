@@ -1,4 +1,4 @@
-// Nicot's particle-scale second-order work (paper eq. 2, physics.md §6.2).
+// Nicot's particle-scale second-order work (paper eq. 2, docs/physics.md §6.2).
 #include <gtest/gtest.h>
 
 #include <cstdio>

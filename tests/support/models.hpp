@@ -28,10 +28,10 @@ inline Wall plane_wall(const Vec3& point, const Vec3& normal, std::uint16_t mate
   return w;
 }
 
-// E* and R* of identical spheres (physics.md §1.2): E* = G/(1-nu) for two bodies of the same material.
+// E* and R* of identical spheres (docs/physics.md §1.2): E* = G/(1-nu) for two bodies of the same material.
 inline double same_material_effective_youngs(const Material& m) { return m.shear_modulus / (1.0 - m.poisson_ratio); }
 
-// Hertz's elastic impact (physics.md §9; Chung & Ooi 2011), v = relative normal speed.
+// Hertz's elastic impact (docs/physics.md §9; Chung & Ooi 2011), v = relative normal speed.
 struct HertzImpact {
   double max_overlap, max_force, duration;
 };

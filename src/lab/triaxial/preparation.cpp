@@ -43,7 +43,7 @@ SpecimenPlan plan_specimen(const ProtocolSpec& spec, Random& random) {
   plan.diameter = std::cbrt(4 * solid_volume * (1 + void_ratio_for_size) / (M_PI * s.height_to_diameter));
   plan.height = s.height_to_diameter * plan.diameter;
   plan.diameter_ratio = plan.diameter / plan.d_max;
-  // A fraction of the Rayleigh step of the smallest sphere drawn (physics.md §3.1), scaled density.
+  // A fraction of the Rayleigh step of the smallest sphere drawn (docs/physics.md §3.1), scaled density.
   plan.time_step = spec.time_step_factor * rayleigh_time_step(0.5 * plan.d_min, spec.grain.density * spec.density_scaling,
                                                               spec.grain.shear_modulus, spec.grain.poisson_ratio);
   return plan;

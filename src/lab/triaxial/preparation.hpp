@@ -1,5 +1,5 @@
 #pragma once
-// Specimen preparation in the triaxial cell (physics.md §4.2, §4.3): particle sizes from the
+// Specimen preparation in the triaxial cell (docs/physics.md §4.2, §4.3): particle sizes from the
 // grading curve, a random non-overlapping cloud grown affinely to full size, isotropic
 // compaction to p'0 at a reduced friction (a friction search for a target e0, regula falsi),
 // then re-equilibration at the test friction. The compaction stages run on the stage runner.

@@ -195,7 +195,7 @@ ProtocolSpec load_protocol(const std::string& file) {
   else p.grain = paper_grain;
   p.wall = p.grain;
   p.wall.name = "wall";
-  p.wall.friction = 0.0;  // frictionless rigid walls (PFC triaxial practice; physics.md §4.2)
+  p.wall.friction = 0.0;  // frictionless rigid walls (PFC triaxial practice; docs/physics.md §4.2)
   if (auto t = root.table("wall_material")) {
     p.wall.shear_modulus = t->number("shear_modulus", p.grain.shear_modulus);
     t->require_positive("shear_modulus", p.wall.shear_modulus);

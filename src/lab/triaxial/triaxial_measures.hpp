@@ -1,5 +1,5 @@
 #pragma once
-// Macroscopic measurements of a triaxial specimen (physics.md §5): stress from contacts
+// Macroscopic measurements of a triaxial specimen (docs/physics.md §5): stress from contacts
 // (paper eq. 1, Bagi 1996) and from the walls, invariants, strains, void ratios, balance.
 #include <Eigen/Dense>
 
@@ -12,10 +12,10 @@ namespace grainlab {
 struct TriaxialMeasures {
   double height = 0, radius = 0, volume = 0;           // m, m, m^3
   // sigma_ij = (1/V) sum_c f_i l_j over particle–particle contacts, f on the particle at the
-  // head of l (compression positive; physics.md §5.1), symmetrised; V = chamber volume.
+  // head of l (compression positive; docs/physics.md §5.1), symmetrised; V = chamber volume.
   Eigen::Matrix3d stress_contacts = Eigen::Matrix3d::Zero();
   // The same plus the particle–wall contacts with l = contact point - particle centre:
-  // equal to the boundary stress in static equilibrium (physics.md §5.1 identity).
+  // equal to the boundary stress in static equilibrium (docs/physics.md §5.1 identity).
   Eigen::Matrix3d stress_all_contacts = Eigen::Matrix3d::Zero();
   StressInvariants contacts, all_contacts, walls;      // walls: forces / areas
   double axial_stress_top = 0, axial_stress_bottom = 0;

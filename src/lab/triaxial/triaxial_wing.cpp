@@ -101,7 +101,7 @@ SeriesRecord TriaxialWing::series_row(const StageSpec* stage, std::size_t stage_
     micro.work = window.work;
     micro.window_steps = window.steps;
     // d2W = dsigma : deps with principal strains from the walls (compression +):
-    // eps_a = -dH/H, eps_r = -dR/R (physics.md §5.2).
+    // eps_a = -dH/H, eps_r = -dR/R (docs/physics.md §5.2).
     const double de_a = -(m.height - last_row_.height) / lab.reference_height;
     const double de_r = -(m.radius - last_row_.radius) / lab.reference_radius;
     const Eigen::Matrix3d ds = m.stress_contacts - last_row_.stress_contacts;
