@@ -234,9 +234,10 @@ std::set<std::string> note_sections(const std::string& notes) {
   return out;
 }
 
-// Every mention of the notes in `files` (but the notes themselves) must name docs/, or, in a
-// file of docs/, be a relative link [notes §N](notes); every section cited right after a
-// mention ("§1.3", "§1.3–§1.4", "§1, §10 step 2") must be a heading. Problems as "file:line: ...".
+// Every citation of the notes in `files` (but the notes themselves), a mention followed by
+// sections ("§1.3", "§1.3–§1.4", "§1, §10 step 2"), must name docs/, or, in a file of docs/, be a
+// relative link [notes §N](notes); every section cited must be a heading of the notes.
+// Problems as "file:line: ...".
 std::vector<std::string> citation_problems(const std::vector<TextFile>& files, const std::set<std::string>& sections,
                                            std::size_t* citations_checked = nullptr) {
   static const std::regex chain(
@@ -251,10 +252,10 @@ std::vector<std::string> citation_problems(const std::vector<TextFile>& files, c
       const std::string where = f.path + ":" + std::to_string(line_of(f.text, at));
       const bool named_in_docs = at >= 5 && f.text.compare(at - 5, 5, "docs/") == 0;
       const bool relative_link = in_docs && at >= 1 && (f.text[at - 1] == '[' || f.text[at - 1] == '(');
-      if (!named_in_docs && !relative_link) out.push_back(where + ": " + kNotes + " without docs/");
       std::smatch m;
       const std::string after = f.text.substr(at + kNotes.size(), 80);
-      if (!std::regex_search(after, m, chain)) continue;
+      if (!std::regex_search(after, m, chain)) continue;  // a mention, not a citation
+      if (!named_in_docs && !relative_link) out.push_back(where + ": " + kNotes + " without docs/");
       const std::string cited = m[1];
       for (std::sregex_iterator n(cited.begin(), cited.end(), number), end; n != end; ++n, ++checked)
         if (!sections.count((*n)[1])) out.push_back(where + ": §" + std::string((*n)[1]) + " is no heading of the notes");
@@ -305,7 +306,8 @@ TEST(Citations, EveryCitedSectionOfThePhysicsNotesIsAHeadingThere) {
   EXPECT_TRUE(problems.empty()) << join(problems);
   // The checker on made-up files.
   const std::vector<TextFile> made_up = {
-      {"src/a.hpp", "// (docs/" + kNotes + " §1.3–§1.4) and (" + kNotes + " §6.2)\n// docs/" + kNotes + " §99.1\n"},
+      {"src/a.hpp", "// (docs/" + kNotes + " §1.3–§1.4) and (" + kNotes + " §6.2), " + kNotes + "\n// docs/" + kNotes +
+                        " §99.1\n"},
       {"docs/b.md", "see [" + kNotes + " §10](" + kNotes + "), or docs/" + kNotes + " §1, §13 step 2\n"}};
   const std::vector<std::string> expected = {"src/a.hpp:1: " + kNotes + " without docs/",
                                              "src/a.hpp:2: §99.1 is no heading of the notes",
