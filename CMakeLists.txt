@@ -90,6 +90,42 @@ target_link_libraries(grainlab_lab PUBLIC grainlab_measure grainlab_io)
 add_library(grainlab_bench src/bench/standard_workload.cpp)
 target_link_libraries(grainlab_bench PUBLIC grainlab_io)
 
+# The Python module (src/python, docs/python.md): built when pybind11 is found, for Debian's
+# /usr/bin/python3 (another python3 may come first on PATH). Its layers are linked into a shared
+# object, so they are compiled as position-independent code; -fno-semantic-interposition keeps
+# the inlining of non-PIC code (same results: tests/python checks the series byte for byte).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the grainlab module")
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+option(GRAINLAB_PYTHON "Build the Python module grainlab (needs pybind11)" ${pybind11_FOUND})
+if(GRAINLAB_PYTHON AND NOT pybind11_FOUND)
+  message(FATAL_ERROR "GRAINLAB_PYTHON is ON but pybind11 was not found (apt-get install pybind11-dev python3-pybind11)")
+endif()
+if(GRAINLAB_PYTHON)
+  foreach(layer grainlab_engine grainlab_measure grainlab_io grainlab_lab grainlab_bench)
+    set_target_properties(${layer} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    target_compile_options(${layer} PRIVATE -fno-semantic-interposition)
+  endforeach()
+  # build/python/grainlab/: the compiled _grainlab next to the package's Python files, so that
+  # PYTHONPATH=build/python imports it from the build tree.
+  set(GRAINLAB_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
+  pybind11_add_module(_grainlab
+    src/python/grainlab_module.cpp
+    src/python/engine_bindings.cpp
+    src/python/lab_bindings.cpp
+  )
+  target_link_libraries(_grainlab PRIVATE grainlab_lab)
+  set_target_properties(_grainlab PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GRAINLAB_PYTHON_DIR}/grainlab)
+  file(GLOB GRAINLAB_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/python/grainlab/*.py)
+  foreach(source ${GRAINLAB_PYTHON_SOURCES})
+    get_filename_component(name ${source} NAME)
+    configure_file(${source} ${GRAINLAB_PYTHON_DIR}/grainlab/${name} COPYONLY)
+  endforeach()
+  message(STATUS "grainlab: Python module for ${Python_EXECUTABLE} (PYTHONPATH=${GRAINLAB_PYTHON_DIR})")
+endif()
+
 # Everything, for the tests, fuzzers and micro-benchmarks.
 add_library(grainlab_core INTERFACE)
 target_link_libraries(grainlab_core INTERFACE grainlab_lab grainlab_bench)
@@ -113,6 +149,13 @@ if(GRAINLAB_TESTS)
   add_dependencies(grainlab_tests grainlab)
   include(GoogleTest)
   gtest_discover_tests(grainlab_tests DISCOVERY_TIMEOUT 60)
+  if(GRAINLAB_PYTHON)
+    # tests/python (pytest): the module from the build tree, the CLI for the byte-for-byte
+    # comparison; no cache written into the source tree.
+    add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
+    set_tests_properties(python PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${GRAINLAB_PYTHON_DIR};GRAINLAB_BINARY=$<TARGET_FILE:grainlab>;GRAINLAB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  endif()
 endif()
 
 # Micro-benchmarks of the step's stages (Google Benchmark); built when the library is found,

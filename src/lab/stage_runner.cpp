@@ -73,6 +73,11 @@ StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, co
       last_progress = seconds_since(start);
       print_progress(stage, state, wing_.sample(stage, state, control), last_progress, steps_this_session);
     }
+    if (observer && index > 0 && observer_every > 0 && (sim.step - state.start_step) % observer_every == 0 &&
+        observer(sim.step)) {
+      result.stop_reason = "stopped by callback";
+      break;
+    }
     if ((sim.step - state.start_step) % settings_.check_every != 0) continue;
     const StageSample sample = wing_.sample(stage, state, control);
     const std::string reason = stop_reason(stage, state, sample, control.unbalanced_force_limit,

@@ -5,6 +5,7 @@
 // checks, ParaView snapshots, progress with an ETA, checkpoints (periodic, at stage ends and
 // on SIGINT/SIGTERM), summary.json and manifest.json.
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -39,6 +40,13 @@ class StageRunner {
   ~StageRunner();
 
   bool quiet = false;  // no progress lines (tests)
+
+  // An optional observer of the protocol's stages (e.g. a Python callback): called with the
+  // model's step after every observer_every-th step of a stage (after that step's series row),
+  // never during specimen preparation (stage index 0). Returning true stops the stage with stop
+  // reason "stopped by callback"; the run goes on with the next stage. Not set: no effect.
+  std::function<bool(std::uint64_t step)> observer;
+  std::uint64_t observer_every = 1000;
 
   // Runs one stage to its stop condition. Recording (series rows, checkpoints) happens once
   // start_recording() was called; before that (specimen preparation) a signal stops the stage

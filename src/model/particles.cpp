@@ -26,7 +26,9 @@ template <class T>
 void permute_array(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
   std::vector<T> out(order.size());
   for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
-  v = std::move(out);
+  // Copied back into the same storage (no reallocation for the same size): views of the arrays
+  // (the Python module's NumPy arrays) stay valid across spatial sorts.
+  v.assign(out.begin(), out.end());
 }
 }  // namespace
 

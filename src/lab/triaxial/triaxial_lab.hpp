@@ -2,6 +2,7 @@
 // A triaxial test protocol, run end to end: the cylinder wing on the stage runner. Prepares a
 // specimen (or loads a saved state), then runs the stages in order, writing series.csv,
 // summary.json, manifest.json, checkpoints and the saved states of one run directory.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +32,14 @@ class TriaxialTest {
   StageResult run_stage(const StageSpec& stage, std::size_t index) {
     return runner_->run_stage(stage, index, spec_->stage_control());
   }
+  // The stage observer (StageRunner::observer): called every `every` steps of each protocol
+  // stage, true stops the stage. An empty function removes it.
+  void set_stage_observer(std::function<bool(std::uint64_t step)> observer, std::uint64_t every) {
+    runner_->observer = std::move(observer);
+    runner_->observer_every = every;
+  }
+  const std::string& output_directory() const { return dir_; }
+  const ProtocolSpec& protocol() const { return *spec_; }
   const std::vector<PreparationTrial>& trials() const { return trials_; }
   TriaxialMeasures measure() const { return wing_->measure(); }
   Simulation& sim() { return wing_->sim; }
