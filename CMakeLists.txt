@@ -116,7 +116,7 @@ if(GRAINLAB_PYTHON)
     src/python/engine_bindings.cpp
     src/python/lab_bindings.cpp
   )
-  target_link_libraries(_grainlab PRIVATE grainlab_lab)
+  target_link_libraries(_grainlab PRIVATE grainlab_lab grainlab_bench)
   set_target_properties(_grainlab PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GRAINLAB_PYTHON_DIR}/grainlab)
   file(GLOB GRAINLAB_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/python/grainlab/*.py)
   foreach(source ${GRAINLAB_PYTHON_SOURCES})

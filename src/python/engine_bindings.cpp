@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "bench/standard_workload.hpp"
 #include "engine/contact_view.hpp"
 #include "engine/simulation.hpp"
 #include "integrate/time_step.hpp"
@@ -390,6 +391,16 @@ void bind_engine(py::module_& m) {
     load_state(path, *s, extra);
     return s;
   }, py::arg("path"), "A Simulation restored from a state file");
+  m.def(
+      "standard_workload",
+      [](const std::string& packing, int threads, double skin) {
+        WorkloadSettings ws;
+        ws.threads = threads;
+        ws.skin = skin;
+        return std::make_unique<Simulation>(make_standard_workload(read_packing(packing), ws));
+      },
+      py::arg("packing") = "bench/packing-33480.txt", py::arg("threads") = 0, py::arg("skin") = WorkloadSettings{}.skin,
+      "The model of `grainlab bench` (docs/performance.md), initialised: for timing the Python loop against it");
   m.def("rayleigh_time_step", &rayleigh_time_step, py::arg("radius"), py::arg("density"), py::arg("shear_modulus"),
         py::arg("poisson_ratio"), "Rayleigh critical time step of a sphere, s");
 }
