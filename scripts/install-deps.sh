@@ -9,6 +9,6 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake pkg-config \
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
-  python3 python3-matplotlib python3-numpy python3-pytest pybind11-dev python3-pybind11 \
+  python3 python3-matplotlib python3-numpy python3-pytest python3-dev pybind11-dev python3-pybind11 \
   clang-14 libclang-rt-14-dev >/dev/null
 echo "grainlab: dependencies installed"
