@@ -30,7 +30,7 @@ namespace {
 const std::string kRoot = GRAINLAB_SOURCE_DIR;
 
 const std::vector<std::string> kLayers = {"util",    "geometry", "model",   "contact", "walls", "integrate", "control",
-                                          "engine",  "measure",  "io",      "lab",     "bench", "cli"};
+                                          "engine",  "measure",  "io",      "lab",     "bench", "cli", "python"};
 
 int layer_rank(const std::string& folder) {
   const auto it = std::find(kLayers.begin(), kLayers.end(), folder);
@@ -116,7 +116,8 @@ TEST(Layering, CMakeLibrariesFollowTheLayers) {
   };
   const std::vector<Target> targets = {{"grainlab_engine", "util", "engine"}, {"grainlab_measure", "measure", "measure"},
                                        {"grainlab_io", "io", "io"},           {"grainlab_lab", "lab", "lab"},
-                                       {"grainlab_bench", "bench", "bench"},  {"grainlab", "cli", "cli"}};
+                                       {"grainlab_bench", "bench", "bench"},  {"_grainlab", "python", "python"},
+                                       {"grainlab", "cli", "cli"}};
   auto target_index = [&](const std::string& name) {
     for (std::size_t t = 0; t < targets.size(); ++t)
       if (targets[t].name == name) return static_cast<int>(t);
@@ -125,7 +126,7 @@ TEST(Layering, CMakeLibrariesFollowTheLayers) {
   const std::string cmake = read_file(kRoot + "/CMakeLists.txt");
   std::vector<std::string> problems;
   std::map<std::string, int> listed;  // source -> times listed
-  static const std::regex target_block(R"((?:add_library|add_executable)\((grainlab\w*)\s([^)]*)\))");
+  static const std::regex target_block(R"((?:add_library|add_executable|pybind11_add_module)\((_?grainlab\w*)\s([^)]*)\))");
   static const std::regex source(R"(src/([\w/]+\.cpp))");
   for (std::sregex_iterator it(cmake.begin(), cmake.end(), target_block), end; it != end; ++it) {
     const int t = target_index((*it)[1]);
