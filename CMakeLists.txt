@@ -64,6 +64,7 @@ add_library(grainlab_io
   src/io/material_reader.cpp
   src/io/scene_loader.cpp
   src/io/run_output.cpp
+  src/io/run_directory.cpp
   src/io/packing.cpp
   src/io/state_file.cpp
   src/io/vtk_output.cpp

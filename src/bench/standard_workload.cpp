@@ -2,6 +2,9 @@
 
 #include <chrono>
 
+#include <fmt/format.h>
+
+#include "util/interrupt.hpp"
 #include "util/parallel.hpp"
 
 namespace grainlab {
@@ -32,11 +35,22 @@ Simulation make_standard_workload(const SpherePacking& packing, const WorkloadSe
 }
 
 BenchmarkResult run_benchmark(Simulation& sim, std::uint64_t warmup, std::uint64_t steps) {
-  for (std::uint64_t s = 0; s < warmup; ++s) sim.advance();
+  // Ctrl-C / SIGTERM: the step finishes, then the benchmark stops without a result.
+  auto stop_on_signal = [&](const char* phase, std::uint64_t done, std::uint64_t of) {
+    if (const int signal = interrupt_signal().load())
+      throw Interrupted{signal, "", fmt::format("during the {} steps of bench, after {} of {}: no result", phase, done, of)};
+  };
+  for (std::uint64_t s = 0; s < warmup; ++s) {
+    stop_on_signal("warmup", s, warmup);
+    sim.advance();
+  }
   const std::uint64_t builds_before = sim.neighbors.build_count;
   const std::uint64_t sorts_before = sim.sort_count;
   const auto start = std::chrono::steady_clock::now();
-  for (std::uint64_t s = 0; s < steps; ++s) sim.advance();
+  for (std::uint64_t s = 0; s < steps; ++s) {
+    stop_on_signal("timed", s, steps);
+    sim.advance();
+  }
   const auto stop = std::chrono::steady_clock::now();
   BenchmarkResult r;
   r.particles = sim.particles.size();

@@ -15,6 +15,7 @@
 
 #include "bench/standard_workload.hpp"
 #include "io/packing.hpp"
+#include "io/run_directory.hpp"
 #include "io/run_output.hpp"
 #include "io/scene_loader.hpp"
 #include "io/toml_reader.hpp"
@@ -40,8 +41,9 @@ void print_time_step(const Scene& scene) {
              e.linear > 0 ? fmt::format("{:.4g} s", e.linear) : "n/a");
 }
 
-int run_scene(const std::string& file, const std::string& out_dir) {
+int run_scene(const std::string& file, const std::string& out_dir, bool overwrite) {
   Scene scene = load_scene(file);
+  const NewRunDirectory directory = open_new_run_directory(out_dir, overwrite);  // locked until the end
   Simulation& sim = scene.simulation;
   fmt::print("grainlab {}: scene {} — {} particles, {} walls, {} steps\n", GRAINLAB_VERSION, file, sim.particles.size(),
              sim.walls.size(), scene.steps);
@@ -51,10 +53,17 @@ int run_scene(const std::string& file, const std::string& out_dir) {
   output.write(sim);
   for (std::uint64_t s = 0; s < scene.steps; ++s) {
     sim.advance();
-    if (sim.step % scene.output.every == 0 || s + 1 == scene.steps) {
+    const int signal = interrupt_signal().load();
+    if (sim.step % scene.output.every == 0 || s + 1 == scene.steps || signal) {
       if (const std::string problem = sim.check_health(); !problem.empty())
         throw std::runtime_error("the simulation blew up at " + problem);
       output.write(sim);
+    }
+    if (signal) {  // the step is done and written: flush the outputs, write the manifest, stop
+      output.finish(sim, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), signal);
+      throw Interrupted{signal, "",
+                        fmt::format("at step {} of {}: outputs flushed and manifest.json written in {} (a scene run "
+                                    "cannot be resumed)", sim.step, scene.steps, out_dir)};
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -70,10 +79,11 @@ bool is_protocol(const std::string& file) {
   return t.contains("specimen") || t.contains("start") || t.contains("stages");
 }
 
-int run_protocol(const std::string& file, const std::string& out_dir) {
+int run_protocol(const std::string& file, const std::string& out_dir, bool overwrite) {
   ProtocolSpec spec = load_protocol(file);
   fmt::print("grainlab {}: protocol {} — {} stages\n", GRAINLAB_VERSION, file, spec.stages.size());
   TriaxialTest test(std::move(spec), out_dir);
+  test.overwrite = overwrite;
   const int code = test.run();
   fmt::print("done: outputs in {}\n", out_dir);
   return code;
@@ -100,7 +110,11 @@ int check_protocol(const std::string& file) {
   } else {
     Simulation sim;
     std::vector<char> extra;
-    load_state(spec.start_state, sim, extra);
+    try {
+      load_state(spec.start_state, sim, extra);
+    } catch (const std::exception& e) {
+      throw ConfigError(fmt::format("{}: key 'start.state': {}", spec.start_state_location, e.what()));
+    }
     particles = sim.particles.size();
     time_step = sim.settings.time_step;
     fmt::print("  starts from {}: {} particles at step {}\n", spec.start_state, particles, sim.step);
@@ -146,6 +160,7 @@ struct BenchOptions {
 // The standard performance workload (bench/README.md): warmup steps, then timed steps.
 int bench(const BenchOptions& o) {
   const SpherePacking packing = read_packing(o.packing);
+  if (packing.size() == 0) throw ConfigError(fmt::format("{}: the packing holds no particles", o.packing));
   WorkloadSettings ws;
   ws.threads = o.threads;
   ws.skin = o.skin;
@@ -207,16 +222,37 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a scene or protocol (TOML)");
   run->add_option("input", file, "input TOML file")->required();
   run->add_option("-o,--output", out_dir, "output directory")->required();
+  bool overwrite = false;
+  run->add_flag("--overwrite", overwrite,
+                "remove an earlier run's files from the output directory first (only files grainlab wrote)");
   auto* check = app.add_subcommand("check", "validate an input file without running it");
   check->add_option("input", file, "input TOML file")->required();
   BenchOptions bench_options;
   auto* bench_cmd = app.add_subcommand("bench", "run the standard performance workload and report its speed");
   bench_cmd->add_option("--packing", bench_options.packing, "packing file (.data: LAMMPS, else x y z r text)")
       ->capture_default_str();
-  bench_cmd->add_option("--steps", bench_options.steps, "timed steps")->capture_default_str();
-  bench_cmd->add_option("--warmup", bench_options.warmup, "untimed steps before the timed ones")->capture_default_str();
-  bench_cmd->add_option("--threads", bench_options.threads, "OpenMP threads (0 = OpenMP default)")->capture_default_str();
-  bench_cmd->add_option("--skin", bench_options.skin, "Verlet skin, m")->capture_default_str();
+  // Checked as numbers first: an unsigned option would take "-1" for 2^64 - 1, and NaN passes
+  // every range.
+  const CLI::Validator finite_non_negative(
+      [](std::string& text) {
+        double v = NAN;
+        try {
+          std::size_t used = 0;
+          v = std::stod(text, &used);
+          if (used != text.size()) v = NAN;
+        } catch (const std::exception&) {
+        }
+        return std::isfinite(v) && v >= 0 ? std::string() : "must be a finite number >= 0 (got " + text + ")";
+      },
+      "FINITE >= 0");
+  bench_cmd->add_option("--steps", bench_options.steps, "timed steps")->capture_default_str()->check(CLI::Range(1.0, 1e12));
+  bench_cmd->add_option("--warmup", bench_options.warmup, "untimed steps before the timed ones")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e12));
+  bench_cmd->add_option("--threads", bench_options.threads, "OpenMP threads (0 = OpenMP default)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, static_cast<int>(kMaxThreads)));
+  bench_cmd->add_option("--skin", bench_options.skin, "Verlet skin, m")->capture_default_str()->check(finite_non_negative);
   std::vector<std::string> plot_dirs;
   std::string plot_out;
   auto* plot_cmd = app.add_subcommand("plot", "draw the paper's figures of runs (scripts/plot_run.py)");
@@ -226,10 +262,19 @@ int main(int argc, char** argv) {
   std::string resume_dir;
   auto* resume_cmd = app.add_subcommand("resume", "continue an interrupted protocol run from its newest valid checkpoint");
   resume_cmd->add_option("directory", resume_dir, "run directory")->required();
-  CLI11_PARSE(app, argc, argv);
-  install_interrupt_handlers();
   try {
-    if (run->parsed()) return is_protocol(file) ? run_protocol(file, out_dir) : run_scene(file, out_dir);
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;  // --help is not an error; bad arguments are bad input (2)
+  }
+  install_interrupt_handlers();
+  bool scene_run = false;
+  try {
+    if (run->parsed()) {
+      scene_run = !is_protocol(file);
+      return scene_run ? run_scene(file, out_dir, overwrite) : run_protocol(file, out_dir, overwrite);
+    }
     if (check->parsed()) return is_protocol(file) ? check_protocol(file) : check_scene(file);
     if (bench_cmd->parsed()) return bench(bench_options);
     if (resume_cmd->parsed()) {
@@ -240,12 +285,15 @@ int main(int argc, char** argv) {
     if (plot_cmd->parsed()) return plot(plot_dirs, plot_out);
   } catch (const Interrupted& e) {
     const std::string dir = run->parsed() ? out_dir : resume_dir;
-    if (e.checkpoint.empty()) {
-      fmt::print(stderr, "interrupted (signal {}) before the first stage: nothing to resume; run again\n", e.signal);
-    } else {
-      fmt::print(stderr, "interrupted (signal {}): checkpoint {} written, outputs flushed.\nresume with: grainlab resume {}\n",
-                 e.signal, e.checkpoint, dir);
-    }
+    const std::string during = e.during.empty() ? "" : " " + e.during;
+    if (!e.checkpoint.empty())
+      fmt::print(stderr, "interrupted (signal {}){}: checkpoint {} written, outputs flushed.\nresume with: grainlab resume {}\n",
+                 e.signal, during, e.checkpoint, dir);
+    else if (bench_cmd->parsed() || scene_run)
+      fmt::print(stderr, "interrupted (signal {}){}\n", e.signal, during);
+    else
+      fmt::print(stderr, "interrupted (signal {}){}, before the first stage: nothing to resume; run again\n", e.signal,
+                 during);
     return 3;
   } catch (const ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());

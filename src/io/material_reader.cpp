@@ -6,7 +6,7 @@ namespace grainlab {
 
 Material read_material(TableReader& t, ContactLaw law, const Material* defaults) {
   Material m;
-  m.name = defaults ? t.string("name", defaults->name) : t.string("name");
+  m.name = defaults ? t.label("name", defaults->name) : t.label("name");
   m.density = defaults ? t.number("density", defaults->density) : t.number("density");
   t.require_positive("density", m.density);
   const bool hertz = law == ContactLaw::hertz_mindlin;

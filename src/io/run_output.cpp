@@ -139,12 +139,21 @@ nlohmann::json manifest_base(const std::string& input_file, const Simulation& si
 }
 
 void write_json(const std::string& path, const nlohmann::json& value) {
-  std::ofstream out(path);
-  out << value.dump(2) << "\n";
-  if (!out) throw std::runtime_error(fmt::format("cannot write {}", path));
+  // Atomically (a temporary file renamed over the old one): a run stopped while writing never
+  // leaves half a manifest, which resume reads.
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << value.dump(2) << "\n";
+    out.flush();
+    if (!out) throw std::runtime_error(fmt::format("cannot write {}", tmp));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error(fmt::format("cannot rename {} to {}: {}", tmp, path, ec.message()));
 }
 
-void SceneOutput::finish(const Simulation& sim, double wall_clock_seconds) {
+void SceneOutput::finish(const Simulation& sim, double wall_clock_seconds, int interrupted_by_signal) {
   series_->flush();
   if (particles_) particles_->flush();
   if (contacts_) contacts_->flush();
@@ -157,6 +166,7 @@ void SceneOutput::finish(const Simulation& sim, double wall_clock_seconds) {
   m["neighbor_builds"] = sim.neighbors.build_count;
   m["skin_m"] = sim.settings.skin;
   m["wall_clock_s"] = wall_clock_seconds;
+  if (interrupted_by_signal) m["interrupted_by_signal"] = interrupted_by_signal;
   write_json(directory_ + "/manifest.json", m);
 }
 

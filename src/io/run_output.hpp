@@ -39,7 +39,8 @@ class SceneOutput {
  public:
   SceneOutput(const Scene& scene, const std::string& directory);
   void write(const Simulation& sim);  // one snapshot at the current step
-  void finish(const Simulation& sim, double wall_clock_seconds);
+  // Flushes every file and writes manifest.json (with the signal when a run was interrupted).
+  void finish(const Simulation& sim, double wall_clock_seconds, int interrupted_by_signal = 0);
 
  private:
   const Scene& scene_;

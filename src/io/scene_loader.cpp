@@ -8,6 +8,9 @@
 
 namespace grainlab {
 
+namespace {
+constexpr double kMaxSceneSteps = 1e12;  // a run longer than this is a mistake (years at 1e4 steps/s)
+}  // namespace
 
 void read_simulation_settings(TableReader& t, Settings& s) {
   s.time_step = t.number("time_step");
@@ -25,8 +28,7 @@ void read_simulation_settings(TableReader& t, Settings& s) {
                                                          : WallConvention::mirror_sphere;
   s.skin = t.number("skin", -1.0);  // negative = default, set from the particle sizes
   if (t.has("skin")) t.require_non_negative("skin", s.skin);
-  s.threads = static_cast<int>(t.integer("threads", 0));
-  if (s.threads < 0) t.fail("threads", "must be >= 0 (0 = all cores)");
+  s.threads = static_cast<int>(t.integer_in("threads", 0, 0, kMaxThreads));
   const std::int64_t sort_every = t.integer("sort_every", static_cast<std::int64_t>(s.sort_every));
   if (sort_every < 0) t.fail("sort_every", "must be >= 0 (0 = never sort)");
   s.sort_every = static_cast<std::uint64_t>(sort_every);
@@ -54,7 +56,7 @@ std::uint8_t parse_blocked_dofs(TableReader& t) {
 Wall read_wall(TableReader& t, const std::map<std::string, std::uint16_t>& material_index, std::size_t index) {
   Wall w;
   const std::string type = t.choice("type", {"plane", "cylinder"}, "plane");
-  w.name = t.string("name", fmt::format("wall{}", index));
+  w.name = t.label("name", fmt::format("wall{}", index));
   const std::string mat = t.string("material");
   auto it = material_index.find(mat);
   if (it == material_index.end()) t.fail("material", fmt::format("unknown material \"{}\"", mat));
@@ -101,10 +103,19 @@ Scene load_scene(const std::string& file) {
   if (has_duration) {
     const double duration = sim_table->number("duration");
     sim_table->require_positive("duration", duration);
-    scene.steps = static_cast<std::uint64_t>(std::llround(duration / sim.settings.time_step));
+    const double steps = duration / sim.settings.time_step;
+    if (!(steps <= kMaxSceneSteps))
+      sim_table->fail("duration", fmt::format("{} s at a time step of {} s is {:.3g} steps, more than the limit {:.0e}",
+                                              duration, sim.settings.time_step, steps, kMaxSceneSteps));
+    if (!(steps >= 0.5))
+      sim_table->fail("duration", fmt::format("{} s is shorter than half the time step {} s: no step would run", duration,
+                                              sim.settings.time_step));
+    scene.steps = static_cast<std::uint64_t>(std::llround(steps));
   } else {
     const std::int64_t steps = sim_table->integer("steps");
     if (steps <= 0) sim_table->fail("steps", fmt::format("must be > 0 (got {})", steps));
+    if (static_cast<double>(steps) > kMaxSceneSteps)
+      sim_table->fail("steps", fmt::format("{} steps is more than the limit {:.0e}", steps, kMaxSceneSteps));
     scene.steps = static_cast<std::uint64_t>(steps);
   }
   scene.allow_supercritical_time_step = sim_table->boolean("allow_supercritical_time_step", false);
@@ -141,6 +152,26 @@ Scene load_scene(const std::string& file) {
 
   std::size_t wall_index = 0;
   for (auto& wt : root.tables("walls")) sim.walls.push_back(read_wall(wt, material_index, wall_index++));
+  // Every particle starts inside every wall: on the side a plane's normal points to, inside a
+  // cylinder over its axial extent (it may touch or overlap the wall).
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) {
+    const Vec3 x = sim.particles.position[i];
+    for (const Wall& w : sim.walls) {
+      if (w.type == WallType::plane) {
+        const double d = dot(x - w.point, w.normal);
+        if (d < 0)
+          particle_tables[i].fail("position", fmt::format("the centre is outside wall '{}': {:.4g} m behind the plane "
+                                                          "(particles start on the side its normal points to)",
+                                                          w.name, -d));
+      } else if (x.z >= w.z_min && x.z <= w.z_max) {
+        const double r = std::hypot(x.x - w.axis_x, x.y - w.axis_y);
+        if (r > w.radius)
+          particle_tables[i].fail("position", fmt::format("the centre is outside cylinder wall '{}': {:.4g} m from its "
+                                                          "axis, radius {:.4g} m",
+                                                          w.name, r, w.radius));
+      }
+    }
+  }
 
   if (auto out = root.table("output")) {
     const std::int64_t every = out->integer("every", 1000);

@@ -1,8 +1,12 @@
 #include "io/toml_reader.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fmt/format.h>
+#include <fstream>
 
 namespace grainlab {
 
@@ -32,7 +36,30 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
+std::string label_problem(const std::string& name) {
+  if (name.empty()) return "must not be empty";
+  for (char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' || c == '_' ||
+                    c == '.' || c == ' ';
+    if (!ok)
+      return fmt::format("\"{}\" may use only letters, digits, '-', '_', '.' and spaces (it goes into CSV files)", name);
+  }
+  return "";
+}
+
 toml::table parse_toml_file(const std::string& file) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(file, ec);
+  if (!std::filesystem::exists(status)) throw ConfigError(fmt::format("{}: no such file", file));
+  if (std::filesystem::is_directory(status))
+    throw ConfigError(fmt::format("{}: is a directory, not an input file (give the TOML file)", file));
+  {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw ConfigError(fmt::format("{}: cannot read the file: {}", file, std::strerror(errno)));
+    bool blank = true;
+    for (char c; blank && in.get(c);) blank = c == ' ' || c == '\t' || c == '\n' || c == '\r';
+    if (blank) throw ConfigError(fmt::format("{}: the file is empty", file));
+  }
   try {
     return toml::parse_file(file);
   } catch (const toml::parse_error& e) {
@@ -84,6 +111,26 @@ std::int64_t TableReader::integer(const std::string& key) {
 
 std::int64_t TableReader::integer(const std::string& key, std::int64_t fallback) {
   return has(key) ? integer(key) : (read_.insert(key), fallback);
+}
+
+std::int64_t TableReader::integer_in(const std::string& key, std::int64_t lo, std::int64_t hi) {
+  const std::int64_t v = integer(key);
+  if (v < lo || v > hi) fail(key, fmt::format("must be an integer in [{}, {}] (got {})", lo, hi, v));
+  return v;
+}
+
+std::int64_t TableReader::integer_in(const std::string& key, std::int64_t fallback, std::int64_t lo, std::int64_t hi) {
+  return has(key) ? integer_in(key, lo, hi) : (read_.insert(key), fallback);
+}
+
+std::string TableReader::label(const std::string& key) {
+  const std::string v = string(key);
+  if (const std::string why = label_problem(v); !why.empty()) fail(key, why);
+  return v;
+}
+
+std::string TableReader::label(const std::string& key, const std::string& fallback) {
+  return has(key) ? label(key) : (read_.insert(key), fallback);
 }
 
 bool TableReader::boolean(const std::string& key, bool fallback) {

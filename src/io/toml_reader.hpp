@@ -19,6 +19,9 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The most OpenMP threads an input may ask for.
+inline constexpr std::int64_t kMaxThreads = 4096;
+
 // Edit distance, for "did you mean" hints.
 std::size_t edit_distance(const std::string& a, const std::string& b);
 
@@ -32,9 +35,16 @@ class TableReader {
   double number(const std::string& key, double fallback);      // optional
   std::int64_t integer(const std::string& key);
   std::int64_t integer(const std::string& key, std::int64_t fallback);
+  // Integers in [lo, hi]: a value outside is refused, never truncated.
+  std::int64_t integer_in(const std::string& key, std::int64_t lo, std::int64_t hi);
+  std::int64_t integer_in(const std::string& key, std::int64_t fallback, std::int64_t lo, std::int64_t hi);
   bool boolean(const std::string& key, bool fallback);
   std::string string(const std::string& key);
   std::string string(const std::string& key, const std::string& fallback);
+  // A name written into CSV files (stage, wall and material names): letters, digits, '-', '_',
+  // '.' and spaces only, not empty.
+  std::string label(const std::string& key);
+  std::string label(const std::string& key, const std::string& fallback);
   Vec3 vec3(const std::string& key);
   Vec3 vec3(const std::string& key, const Vec3& fallback);
   std::vector<double> numbers(const std::string& key);
@@ -55,6 +65,8 @@ class TableReader {
   void reject_unknown_keys() const;
 
   const std::string& file() const { return file_; }
+  // "file:line" of the key (of the table if the key is absent), as errors name it.
+  std::string location(const std::string& key) const { return where(table_->get(key)); }
   std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
  private:
@@ -65,7 +77,11 @@ class TableReader {
   std::set<std::string> read_;
 };
 
-// Parses a TOML file; syntax errors become ConfigError with file:line:column.
+// Why `name` cannot be a label ("" if it can): see TableReader::label.
+std::string label_problem(const std::string& name);
+
+// Parses a TOML file; syntax errors become ConfigError with file:line:column, and so do a
+// missing or unreadable file, a directory and an empty file.
 toml::table parse_toml_file(const std::string& file);
 
 }  // namespace grainlab

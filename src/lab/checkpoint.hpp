@@ -13,7 +13,9 @@
 
 namespace grainlab {
 
-constexpr std::uint32_t kRunBlockVersion = 2;
+// Version 3: the run id and the protocol's hash and text first (version 2, without them, is
+// still read).
+constexpr std::uint32_t kRunBlockVersion = 3;
 
 void write_stage_state(BinaryWriter& out, const StageState& state);
 StageState read_stage_state(BinaryReader& in);

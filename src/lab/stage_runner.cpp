@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "io/state_file.hpp"
+#include "io/toml_reader.hpp"
 #include "lab/checkpoint.hpp"
 #include "lab/instability.hpp"
 #include "measure/contact_stress.hpp"
@@ -17,6 +18,39 @@ namespace grainlab {
 namespace {
 constexpr double kPa = 1e3;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::size_t a = 0;
+  while (a < text.size()) {
+    std::size_t b = text.find('\n', a);
+    if (b == std::string::npos) b = text.size();
+    lines.push_back(text.substr(a, b - a));
+    a = b + 1;
+  }
+  return lines;
+}
+
+// The first lines where `now` differs from `was`, e.g. `line 14: "q_kPa = 60.0" is now "q_kPa = 70.0"`.
+std::string describe_changes(const std::string& was, const std::string& now) {
+  const auto a = lines_of(was), b = lines_of(now);
+  std::string out;
+  int shown = 0;
+  for (std::size_t i = 0; i < std::max(a.size(), b.size()) && shown < 3; ++i) {
+    const std::string* x = i < a.size() ? &a[i] : nullptr;
+    const std::string* y = i < b.size() ? &b[i] : nullptr;
+    if (x && y && *x == *y) continue;
+    out += fmt::format("{}line {}: {} is now {}", out.empty() ? "" : "; ", i + 1,
+                       x ? "\"" + *x + "\"" : "(no line)", y ? "\"" + *y + "\"" : "(no line)");
+    ++shown;
+  }
+  return out.empty() ? "the text differs" : out;
+}
+
+// A checkpoint that belongs to another run (left in checkpoints/ by it): skipped on resume.
+struct ForeignCheckpoint : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 }  // namespace
 
 StageRunner::StageRunner(TestWing& wing, RunSettings settings, std::string run_directory, std::string protocol_file)
@@ -44,19 +78,31 @@ StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, co
   const bool recording = series_ != nullptr;
   double last_progress = 0.0;
   std::uint64_t steps_this_session = 0;
+  // The first periodic checkpoint of a stage comes early: after a tenth of checkpoint_every
+  // steps or of checkpoint_minutes, whichever first; then every checkpoint_every steps or
+  // checkpoint_minutes. Checkpoints only read the model: the results do not depend on them.
+  const std::uint64_t first_checkpoint_at = std::max<std::uint64_t>(1, settings_.checkpoint_every / 10);
+  int checkpoints_in_stage = 0;
   for (;;) {
     // Checkpoints (recorded stages only, not preparation): periodic, or on SIGINT/SIGTERM.
     const int signal = interrupt_signal().load();
     if (recording) {
       const std::uint64_t done = sim.step - state.start_step;
-      const bool due = done > 0 && (done % settings_.checkpoint_every == 0 ||
-                                    seconds_since(last_checkpoint_) > 60.0 * settings_.checkpoint_minutes);
+      const bool first = checkpoints_in_stage == 0;
+      const bool due = done > 0 && (done % settings_.checkpoint_every == 0 || (first && done == first_checkpoint_at) ||
+                                    seconds_since(last_checkpoint_) >
+                                        60.0 * settings_.checkpoint_minutes * (first ? 0.1 : 1.0));
       if (signal || due) {
         const std::string path = write_checkpoint(index - 1, &state);
-        if (signal) throw Interrupted{signal, path};
+        ++checkpoints_in_stage;
+        if (signal) {
+          write_summary(seconds_since(run_start_));
+          write_manifest(seconds_since(run_start_));
+          throw Interrupted{signal, path, fmt::format("in stage '{}' at step {}", stage.name, sim.step)};
+        }
       }
     } else if (signal) {
-      throw Interrupted{signal, ""};
+      throw Interrupted{signal, "", fmt::format("while preparing the specimen ({})", stage.name)};
     }
     wing_.drive(stage, state, control);  // the stage law's boundary motion
     sim.advance();
@@ -208,6 +254,7 @@ void StageRunner::write_summary(double wall_seconds) const {
 void StageRunner::write_manifest(double wall_seconds) const {
   nlohmann::json m = manifest_base(protocol_file_, wing_.model());
   m.update(wing_.manifest_fields());
+  if (!run_id_.empty()) m["run_id"] = run_id_;
   m["wall_clock_s"] = wall_seconds;
   write_json(dir_ + "/manifest.json", m);
 }
@@ -232,6 +279,9 @@ void StageRunner::load_model_state(const std::string& path) {
 std::string StageRunner::write_checkpoint(std::size_t next_stage, const StageState* runtime) {
   BinaryWriter w;
   w.pod(kRunBlockVersion);
+  w.str(run_id_);
+  w.pod<std::uint64_t>(fnv1a64(protocol_text_.data(), protocol_text_.size()));
+  w.str(protocol_text_);
   {
     BinaryWriter lab;
     wing_.write_lab_state(lab);
@@ -271,9 +321,22 @@ std::string StageRunner::write_checkpoint(std::size_t next_stage, const StageSta
 
 std::size_t StageRunner::restore_run_block(const std::vector<char>& block, std::optional<StageState>& runtime) {
   BinaryReader r(block.data(), block.size());
-  if (const auto version = r.pod<std::uint32_t>(); version != kRunBlockVersion)
+  const auto version = r.pod<std::uint32_t>();
+  if (version != kRunBlockVersion && version != 2)
     throw std::runtime_error(fmt::format("checkpoint run block version {} is not supported (this grainlab reads "
-                                         "version {})", version, kRunBlockVersion));
+                                         "versions 2 and {})", version, kRunBlockVersion));
+  if (version >= 3) {
+    const std::string run_id = r.str();
+    const auto hash = r.pod<std::uint64_t>();
+    const std::string text = r.str();
+    if (!run_id_.empty() && !run_id.empty() && run_id != run_id_)
+      throw ForeignCheckpoint(fmt::format("it belongs to another run (run id {}; manifest.json: {})", run_id, run_id_));
+    if (run_id_.empty()) run_id_ = run_id;
+    if (hash != fnv1a64(protocol_text_.data(), protocol_text_.size()))
+      throw ConfigError(fmt::format("{}/protocol.toml was edited after the run started ({}); resume continues the run "
+                                    "as it was: restore the file, or start a new run with the edited protocol",
+                                    dir_, describe_changes(text, protocol_text_)));
+  }
   {
     const std::vector<char> lab = r.vec<char>();
     BinaryReader in(lab.data(), lab.size());
@@ -314,6 +377,11 @@ std::size_t StageRunner::resume_from_checkpoint(std::optional<StageState>& runti
       std::vector<char> block;
       load_state(file, wing_.model(), block);
       next_stage = restore_run_block(block, runtime);
+    } catch (const ConfigError&) {
+      throw;  // an edited protocol: every checkpoint would say the same
+    } catch (const ForeignCheckpoint& e) {
+      fmt::print(stderr, "warning: skipping checkpoint {}: {}\n", file, e.what());
+      continue;
     } catch (const std::exception& e) {
       fmt::print(stderr, "warning: {}; trying an older checkpoint\n", e.what());
       continue;

@@ -63,6 +63,15 @@ class StageRunner {
   std::string write_checkpoint(std::size_t next_stage, const StageState* runtime);
   void write_manifest(double wall_seconds) const;
 
+  // The run's id (manifest.json and every checkpoint) and the text of its protocol.toml (its
+  // hash and text go into every checkpoint). On resume: the values the checkpoints must carry —
+  // a checkpoint of another run is skipped, an edited protocol refused with what changed.
+  void set_run_identity(std::string run_id, std::string protocol_text) {
+    run_id_ = std::move(run_id);
+    protocol_text_ = std::move(protocol_text);
+  }
+  const std::string& run_id() const { return run_id_; }
+
   void set_preparation_report(nlohmann::json report) { preparation_report_ = std::move(report); }
   void set_start_state(std::string path) { start_state_ = std::move(path); }
   const std::vector<StageResult>& stage_results() const { return stage_results_; }
@@ -86,6 +95,8 @@ class StageRunner {
   std::vector<nlohmann::json> completed_;  // summaries of finished stages
   std::vector<std::string> warnings_;
   nlohmann::json preparation_report_;
+  std::string run_id_, protocol_text_;
+  Clock::time_point run_start_ = Clock::now();
   Clock::time_point last_checkpoint_ = Clock::now();
   std::uint64_t checkpoint_series_bytes_ = 0;
 };

@@ -1,6 +1,7 @@
 #pragma once
-// Ctrl-C / SIGTERM: the handler only records the signal; long loops poll it between steps,
-// write a checkpoint and stop cleanly.
+// Ctrl-C / SIGTERM: the handler only records the signal; every long loop (stages, the
+// preparation's placement and growth, scene runs, bench) polls it between steps, finishes the
+// step, flushes its outputs and stops cleanly by throwing Interrupted.
 #include <atomic>
 #include <csignal>
 #include <string>
@@ -18,10 +19,12 @@ inline void install_interrupt_handlers() {
   std::signal(SIGTERM, handler);
 }
 
-// Thrown when a run stopped on a signal after writing its checkpoint.
+// Thrown when a run stopped on a signal after finishing its step, flushing its outputs and
+// writing its checkpoint (protocol stages) or manifest (scenes); `grainlab` exits with code 3.
 struct Interrupted {
   int signal;
-  std::string checkpoint;
+  std::string checkpoint;  // "" when there is nothing to resume from
+  std::string during;      // what was stopped, e.g. "while growing the particle cloud"
 };
 
 }  // namespace grainlab

@@ -49,6 +49,7 @@ every = 200
     std::string text = scene;
     text.replace(text.find("THREADS"), 7, threads);
     std::ofstream(dir / (std::string("scene-") + threads + ".toml")) << text;
+    std::filesystem::remove_all(dir / (std::string("out-") + threads));  // a directory holding a run is refused
     const std::string command = fmt::format("{} run {}/scene-{}.toml -o {}/out-{} > /dev/null", GRAINLAB_BINARY,
                                             dir.string(), threads, dir.string(), threads);
     ASSERT_EQ(std::system(command.c_str()), 0) << command;

@@ -46,6 +46,7 @@ class TriaxialLab : public ::testing::Test {
     const std::string file = write("prepare.toml", kSpecimen);
     TriaxialTest test(load_protocol(file), temp_dir() + "/prepared");
     test.quiet = true;
+    test.overwrite = true;  // the folder of an earlier test run
     test.run();
     consolidated_ = new std::string(temp_dir() + "/prepared/consolidated.state");
     prepared_ = new TriaxialTest(load_protocol(file), temp_dir() + "/unused");
@@ -60,6 +61,7 @@ class TriaxialLab : public ::testing::Test {
     const std::string file = write(name + ".toml", "[start]\nstate = \"" + *consolidated_ + "\"\n" + stages);
     TriaxialTest t(load_protocol(file), temp_dir() + "/" + name);
     t.quiet = true;
+    t.overwrite = true;
     return t;
   }
   static std::string* consolidated_;
@@ -278,6 +280,7 @@ TEST(TriaxialProtocolValidation, DiameterRatioBelowTenAndUnreachableVoidRatioAre
                                                       "grading_passing_percent = [0.0, 100.0]\np0_kPa = 200.0\n");
   TriaxialTest t(load_protocol(small), temp_dir() + "/small-ratio");
   t.quiet = true;
+  t.overwrite = true;
   try {
     t.run();
     ADD_FAILURE() << "not refused";
@@ -290,6 +293,7 @@ TEST(TriaxialProtocolValidation, DiameterRatioBelowTenAndUnreachableVoidRatioAre
   text.replace(text.find("compaction_friction = 0.1"), 25, "target_void_ratio = 0.30");
   TriaxialTest u(load_protocol(write("dense.toml", text)), temp_dir() + "/dense");
   u.quiet = true;
+  u.overwrite = true;
   try {
     u.run();
     ADD_FAILURE() << "not refused";

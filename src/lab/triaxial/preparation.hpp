@@ -23,7 +23,21 @@ struct SpecimenPlan {
   double diameter_ratio = 0;                // D / d_max
   double time_step = 0;                     // s
 };
+// Refuses (ConfigError) a specimen too large to prepare, before anything is drawn or allocated:
+// the particle count (given, or estimated from the specimen volume and the grading's mean
+// particle volume) above kMaxSpecimenParticles, or the memory the preparation needs (about
+// kPreparationBytesPerParticle each) above the machine's (MemTotal in /proc/meminfo).
 SpecimenPlan plan_specimen(const ProtocolSpec& spec, Random& random);
+
+inline constexpr double kMaxSpecimenParticles = 5e7;
+inline constexpr double kPreparationBytesPerParticle = 2048;  // peak while compacting (model copies, lists)
+struct SpecimenSizeEstimate {
+  double particles = 0;     // expected count
+  double bytes = 0;         // peak memory of the preparation
+  double memory_total = 0;  // bytes of this machine (0: unknown)
+};
+SpecimenSizeEstimate estimate_specimen_size(const ProtocolSpec& spec);
+void check_specimen_size(const ProtocolSpec& spec);
 
 struct PreparationTrial {
   double compaction_friction, void_ratio_chamber, void_ratio_interior;

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include "io/material_reader.hpp"
+#include "io/run_directory.hpp"
 #include "io/toml_reader.hpp"
 
 namespace grainlab {
@@ -22,13 +23,19 @@ namespace {
 
 constexpr double kPa = 1e3;
 
-double positive_kpa(TableReader& t, const std::string& key) {
+// A stress in kPa, > 0 and below the grain's shear modulus: beyond it the Hertz overlaps are of
+// the order of the radius (and the forces derived from a stress of 1e307 kPa overflow).
+double stress_kpa(TableReader& t, const std::string& key, double max_stress) {
   const double v = t.number(key);
   if (!(v > 0)) t.fail(key, fmt::format("target stress must be > 0 kPa (got {})", v));
+  if (!(v * kPa < max_stress))
+    t.fail(key, fmt::format("{} kPa is out of range: a stress must be below the grain's shear modulus ({} kPa)", v,
+                            max_stress / kPa));
   return v * kPa;
 }
 
-StageSpec read_stage(TableReader& t, std::size_t index) {
+StageSpec read_stage(TableReader& t, std::size_t index, double max_stress) {
+  auto positive_kpa = [&](TableReader& table, const std::string& key) { return stress_kpa(table, key, max_stress); };
   StageSpec s;
   const std::string type = t.choice("type", {"isotropic", "drained", "csd", "undrained", "constant_p"}, "");
   s.type = type == "isotropic" ? StageType::isotropic
@@ -36,8 +43,10 @@ StageSpec read_stage(TableReader& t, std::size_t index) {
            : type == "csd"     ? StageType::csd
            : type == "undrained" ? StageType::undrained
                                  : StageType::constant_p;
-  s.name = t.string("name", fmt::format("{}{}", type, index));
+  s.name = t.label("name", fmt::format("{}{}", type, index));
   s.save_state = t.string("save_state", "");
+  if (t.has("save_state"))
+    if (const std::string why = save_state_name_problem(s.save_state); !why.empty()) t.fail("save_state", why);
   const bool strain_driven = s.type == StageType::drained || s.type == StageType::undrained || s.type == StageType::constant_p;
   if (strain_driven) {
     s.axial_strain_rate = t.number("axial_strain_rate");
@@ -55,6 +64,7 @@ StageSpec read_stage(TableReader& t, std::size_t index) {
     } else {
       s.mean_stress_rate = t.number("mean_stress_rate_kPa_s") * kPa;
       if (!(s.mean_stress_rate > 0)) t.fail("mean_stress_rate_kPa_s", "must be > 0 (p' decreases at this rate)");
+      if (!std::isfinite(s.mean_stress_rate)) t.fail("mean_stress_rate_kPa_s", "is out of range (overflows in Pa/s)");
     }
     if (t.has("q_kPa")) s.held_q = positive_kpa(t, "q_kPa");
   }
@@ -103,7 +113,7 @@ StageSpec read_stage(TableReader& t, std::size_t index) {
   return s;
 }
 
-SpecimenSpec read_specimen(TableReader& t) {
+SpecimenSpec read_specimen(TableReader& t, double max_stress) {
   SpecimenSpec s;
   const bool by_count = t.has("particles"), by_diameter = t.has("diameter_mm");
   if (by_count == by_diameter) t.fail(by_count ? "diameter_mm" : "particles", "give exactly one of 'particles' or 'diameter_mm'");
@@ -130,7 +140,7 @@ SpecimenSpec read_specimen(TableReader& t) {
   const auto seed = t.integer("seed", 1);
   if (seed < 0) t.fail("seed", "must be >= 0");
   s.seed = static_cast<std::uint64_t>(seed);
-  s.confining_stress = positive_kpa(t, "p0_kPa");
+  s.confining_stress = stress_kpa(t, "p0_kPa", max_stress);
   if (t.has("target_void_ratio")) {
     s.target_void_ratio = t.number("target_void_ratio");
     t.require_range("target_void_ratio", *s.target_void_ratio, 0.2, 2.0, false, false);
@@ -143,11 +153,8 @@ SpecimenSpec read_specimen(TableReader& t) {
     t.require_non_negative("compaction_friction", *s.compaction_friction);
     if (s.target_void_ratio) t.fail("compaction_friction", "give either target_void_ratio (friction searched) or compaction_friction");
   }
-  s.max_trials = static_cast<int>(t.integer("max_trials", 8));
-  if (s.max_trials < 2) t.fail("max_trials", "must be >= 2");
-  const auto growth = t.integer("growth_steps", 4000);
-  if (growth < 100) t.fail("growth_steps", "must be >= 100");
-  s.growth_steps = static_cast<std::uint64_t>(growth);
+  s.max_trials = static_cast<int>(t.integer_in("max_trials", 8, 2, 1000));
+  s.growth_steps = static_cast<std::uint64_t>(t.integer_in("growth_steps", 4000, 100, 1'000'000'000));
   s.stress_tolerance = t.number("stress_tolerance", 0.005);
   t.require_range("stress_tolerance", s.stress_tolerance, 0.0, 0.2, true, false);
   s.unbalanced_force_limit = t.number("unbalanced_force_limit", 0.01);
@@ -183,8 +190,7 @@ ProtocolSpec load_protocol(const std::string& file) {
     t->require_range("local_damping", p.local_damping, 0.0, 1.0, false, true);
     p.density_scaling = t->number("density_scaling", 1.0);
     t->require_range("density_scaling", p.density_scaling, 1.0, 1e12, false, false);
-    p.run.threads = static_cast<int>(t->integer("threads", 0));
-    if (p.run.threads < 0) t->fail("threads", "must be >= 0 (0 = all cores)");
+    p.run.threads = static_cast<int>(t->integer_in("threads", 0, 0, kMaxThreads));
     p.run.inertial_number_limit = t->number("inertial_number_limit", 1e-3);
     t->require_positive("inertial_number_limit", p.run.inertial_number_limit);
     t->reject_unknown_keys();
@@ -209,16 +215,26 @@ ProtocolSpec load_protocol(const std::string& file) {
   const bool has_specimen = root.has("specimen"), has_start = root.has("start");
   if (has_specimen == has_start)
     root.fail(has_start ? "start" : "specimen", "give exactly one of [specimen] (prepare a new one) or [start] (saved state)");
+  const double max_stress = p.grain.shear_modulus;
   if (auto t = root.table("specimen")) {
-    p.specimen = read_specimen(*t);
+    p.specimen = read_specimen(*t, max_stress);
   }
   if (auto t = root.table("compaction_servo")) p.preparation_servo = read_servo(*t, p.preparation_servo);
   if (auto t = root.table("start")) {
     p.start_state = t->string("state");
+    if (p.start_state.empty()) t->fail("state", "must name a state file");
+    p.start_state_location = t->location("state");
     t->reject_unknown_keys();
   }
   std::size_t index = 0;
-  for (auto& st : root.tables("stages")) p.stages.push_back(read_stage(st, index++));
+  auto stage_tables = root.tables("stages");
+  for (auto& st : stage_tables) p.stages.push_back(read_stage(st, index++, max_stress));
+  for (std::size_t k = 0; k < p.stages.size(); ++k)
+    for (std::size_t j = 0; j < k && !p.stages[k].save_state.empty(); ++j)
+      if (p.stages[j].save_state == p.stages[k].save_state)
+        stage_tables[k].fail("save_state", fmt::format("\"{}\" is also the save_state of stage {} ('{}'): each stage "
+                                                       "needs its own file",
+                                                       p.stages[k].save_state, j + 1, p.stages[j].name));
   if (auto t = root.table("output")) {
     const auto every = t->integer("every", 1000);
     if (every <= 0) t->fail("every", "must be > 0 steps");
@@ -234,8 +250,7 @@ ProtocolSpec load_protocol(const std::string& file) {
     p.run.checkpoint_every = static_cast<std::uint64_t>(every_ck);
     p.run.checkpoint_minutes = t->number("checkpoint_minutes", 10.0);
     t->require_positive("checkpoint_minutes", p.run.checkpoint_minutes);
-    p.run.checkpoints_kept = static_cast<int>(t->integer("checkpoints_kept", 3));
-    if (p.run.checkpoints_kept < 1) t->fail("checkpoints_kept", "must be >= 1");
+    p.run.checkpoints_kept = static_cast<int>(t->integer_in("checkpoints_kept", 3, 1, 1'000'000));
     p.run.progress_seconds = t->number("progress_seconds", 2.0);
     t->require_positive("progress_seconds", p.run.progress_seconds);
     t->reject_unknown_keys();

@@ -45,6 +45,7 @@ struct ProtocolSpec {
   ServoSettings preparation_servo{0.5, 100.0};
   std::optional<SpecimenSpec> specimen;     // prepare a new specimen ...
   std::string start_state;                  // ... or start from a saved state
+  std::string start_state_location;         // "file:line" of start.state, for errors about that file
   std::vector<StageSpec> stages;
   RunSettings run;                          // series, checkpoints, progress, threads, quasi-static limit
   // How the protocol's stages are controlled: its servo and equilibrium criterion.

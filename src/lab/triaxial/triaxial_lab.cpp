@@ -2,10 +2,26 @@
 
 #include <filesystem>
 #include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "lab/triaxial/preparation.hpp"
 
 namespace grainlab {
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("cannot read {}", path));
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
 
 TriaxialTest::TriaxialTest(ProtocolSpec spec, std::string output_directory)
     : spec_(std::make_unique<ProtocolSpec>(std::move(spec))),
@@ -24,12 +40,32 @@ void TriaxialTest::load_start_state(const std::string& path) {
 int TriaxialTest::run() {
   const auto start = Clock::now();
   runner_->quiet = quiet;
-  std::error_code ec;
-  std::filesystem::create_directories(dir_, ec);
-  if (ec) throw std::runtime_error(fmt::format("cannot create output directory {}: {}", dir_, ec.message()));
-  // The protocol travels with its outputs: `grainlab resume` reads it from there.
-  if (std::filesystem::absolute(spec_->file) != std::filesystem::absolute(dir_ + "/protocol.toml"))
-    std::filesystem::copy_file(spec_->file, dir_ + "/protocol.toml", std::filesystem::copy_options::overwrite_existing, ec);
+  // Bad input first, before the output directory is touched: a specimen too large to prepare,
+  // a start state that cannot be read.
+  if (spec_->specimen) {
+    check_specimen_size(*spec_);
+  } else {
+    try {
+      load_start_state(spec_->start_state);
+    } catch (const std::exception& e) {
+      throw ConfigError(fmt::format("{}: key 'start.state': {}", spec_->start_state_location, e.what()));
+    }
+  }
+  const std::string text = read_text(spec_->file);
+  directory_ = open_new_run_directory(dir_, overwrite);
+  if (!quiet && !directory_.removed.empty())
+    fmt::print("--overwrite: removed {} files and folders of the earlier run in {}{}\n", directory_.removed.size(), dir_,
+               directory_.kept.empty() ? "" : " (folders with other files kept)");
+  // The protocol travels with its outputs: `grainlab resume` reads it from there (written
+  // from the text read above, also when the input was DIR/protocol.toml itself).
+  {
+    std::ofstream copy(dir_ + "/protocol.toml", std::ios::binary | std::ios::trunc);
+    copy << text;
+    copy.flush();
+    if (!copy) throw std::runtime_error(fmt::format("cannot write {}/protocol.toml", dir_));
+  }
+  runner_->set_run_identity(new_run_id(), text);
+  runner_->write_manifest(0.0);  // the run id from the start; rewritten after preparation and at the end
   if (spec_->specimen) {
     SpecimenPreparation preparation(*spec_, *wing_, *runner_, quiet);
     try {
@@ -41,23 +77,36 @@ int TriaxialTest::run() {
     trials_ = preparation.trials;
     runner_->save_model_state(dir_ + "/consolidated.state");
   } else {
-    load_start_state(spec_->start_state);
     runner_->set_start_state(spec_->start_state);
   }
   runner_->write_manifest(std::chrono::duration<double>(Clock::now() - start).count());  // rewritten at the end
   runner_->start_recording();
+  // A checkpoint before the first stage: a run killed early resumes without preparing again.
+  if (!spec_->stages.empty()) runner_->write_checkpoint(0, nullptr);
   return runner_->run_stages(spec_->stages, spec_->stage_control(), 0, nullptr, start);
 }
 
 int TriaxialTest::resume(const std::string& directory, bool quiet) {
   const auto start = Clock::now();
   const std::string protocol = directory + "/protocol.toml";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(directory, ec))
+    throw ConfigError(fmt::format("{}: no such run directory", directory));
   if (!std::filesystem::exists(protocol))
-    throw std::runtime_error(fmt::format("{}: no protocol.toml — not a grainlab protocol run directory", directory));
+    throw ConfigError(fmt::format("{}: no protocol.toml — not a grainlab protocol run directory", directory));
+  RunDirectoryLock lock(directory);  // before anything is read or written
   TriaxialTest test(load_protocol(protocol), directory);
   test.quiet = quiet;
   StageRunner& runner = *test.runner_;
   runner.quiet = quiet;
+  // The run id the checkpoints must carry (manifest.json), and the protocol they were taken with.
+  std::string run_id;
+  try {
+    std::ifstream in(directory + "/manifest.json");
+    if (in) run_id = nlohmann::json::parse(in).value("run_id", "");
+  } catch (const std::exception&) {
+  }
+  runner.set_run_identity(run_id, read_text(protocol));
   if (!test.spec_->specimen) runner.set_start_state(test.spec_->start_state);
   std::optional<StageState> runtime;
   const std::size_t next_stage = runner.resume_from_checkpoint(runtime);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "io/run_directory.hpp"
 #include "lab/stage_runner.hpp"
 #include "lab/triaxial/preparation.hpp"
 #include "lab/triaxial/protocol.hpp"
@@ -19,11 +20,15 @@ class TriaxialTest {
   ~TriaxialTest();
   TriaxialTest(TriaxialTest&&) noexcept;
 
-  // Prepare or load, run every stage; returns the process exit code. Throws Interrupted after
-  // writing a checkpoint when SIGINT/SIGTERM arrived.
+  // Prepare or load, run every stage; returns the process exit code. Before any work: the
+  // specimen's size is checked, the start state loaded, the output directory created, locked
+  // (held until this object dies), refused if it holds an earlier run (unless `overwrite`:
+  // that run's files are removed first) and probed for writing (docs/runs.md). Throws
+  // Interrupted after writing a checkpoint when SIGINT/SIGTERM arrived.
   int run();
-  // Continue the run in `directory` from its newest valid checkpoint (older ones if the newest
-  // is unreadable); outputs after the checkpoint are rewritten.
+  // Continue the run in `directory` from its newest valid checkpoint of this run (older ones if
+  // the newest is unreadable or another run's); outputs after the checkpoint are rewritten. The
+  // directory is locked for the call; an edited protocol.toml is refused.
   static int resume(const std::string& directory, bool quiet = false);
 
   void load_start_state(const std::string& path);
@@ -36,7 +41,8 @@ class TriaxialTest {
   Simulation& sim() { return wing_->sim; }
   const LabState& lab() const { return wing_->lab; }
   const std::vector<StageResult>& stage_results() const { return runner_->stage_results(); }
-  bool quiet = false;  // no progress lines (tests)
+  bool quiet = false;      // no progress lines (tests)
+  bool overwrite = false;  // run(): remove an earlier run's files from the output directory first
 
  private:
   std::unique_ptr<ProtocolSpec> spec_;  // stable address: the wing refers to it
@@ -44,6 +50,7 @@ class TriaxialTest {
   std::unique_ptr<TriaxialWing> wing_;
   std::unique_ptr<StageRunner> runner_;
   std::vector<PreparationTrial> trials_;
+  NewRunDirectory directory_;  // the lock on dir_, while this object lives
 };
 
 }  // namespace grainlab
