@@ -170,6 +170,7 @@ int bench(const BenchOptions& o) {
   fmt::print("grainlab {} bench: {} ({} particles), setup {:.3f} s; {} warmup + {} timed steps, dt {:.3g} s, skin {:.3g} m\n",
              GRAINLAB_VERSION, o.packing, sim.particles.size(), setup, o.warmup, o.steps, sim.settings.time_step,
              sim.settings.skin);
+  std::fflush(stdout);
   const BenchmarkResult r = run_benchmark(sim, o.warmup, o.steps);
   fmt::print("particles:                 {}\n", r.particles);
   fmt::print("contacts_per_particle:     {:.3f}\n", r.contacts_per_particle);

@@ -156,3 +156,49 @@ TEST(SceneValidation, UnwritableOutputDirectoryIsReported) {
   const std::string text = grainlab::test::read_file(log);
   EXPECT_NE(text.find("cannot create output directory"), std::string::npos) << text;
 }
+
+TEST(SceneValidation, RunsOfMoreThan1e12StepsAndAZeroTimeStepAreRefused) {
+  // duration / time_step would be 1e316 (infinite) or 1e300 steps; llround of them is undefined.
+  expect_rejected("duration-huge.toml", replace(kValidScene, "steps = 10", "duration = 1e308"), "simulation.duration",
+                  "more than the limit 1e+12");
+  expect_rejected("dt-tiny.toml",
+                  replace(replace(kValidScene, "steps = 10", "duration = 1.0"), "time_step = 1e-8", "time_step = 1e-300"),
+                  "simulation.duration", "more than the limit 1e+12");
+  expect_rejected("steps-huge.toml", replace(kValidScene, "steps = 10", "steps = 2000000000000"), "simulation.steps",
+                  "more than the limit 1e+12");
+  expect_rejected("dt-zero.toml", replace(kValidScene, "time_step = 1e-8", "time_step = 0.0"), "simulation.time_step",
+                  "must be > 0");
+  expect_rejected("duration-short.toml", replace(kValidScene, "steps = 10", "duration = 1e-12"), "simulation.duration",
+                  "no step would run");
+}
+
+TEST(SceneValidation, IntegersOutOfRangeAreRefusedNotTruncated) {
+  // 4294967297 = 2^32 + 1 would become 1 thread as a 32-bit int.
+  expect_rejected("threads.toml", replace(kValidScene, "steps = 10", "steps = 10\nthreads = 4294967297"),
+                  "simulation.threads", "must be an integer in [0, 4096] (got 4294967297)");
+}
+
+TEST(SceneValidation, ParticlesOutsideTheWallsAreRefused) {
+  // The floor is the plane z = -1.1 mm facing +z; the second sphere's centre below it.
+  expect_rejected("below-floor.toml", replace(kValidScene, "position = [2.1e-3, 0.0, 0.0]", "position = [2.1e-3, 0.0, -2e-3]"),
+                  "particles[1].position", "outside wall 'wall0'");
+  // Inside a cylinder of radius 5 mm, one centre 6 mm from the axis.
+  const std::string cylinder = kValidScene + std::string(R"(
+[[walls]]
+type = "cylinder"
+name = "cell"
+radius = 5e-3
+material = "sand"
+)");
+  EXPECT_EQ(error_of(write_scene("in-cylinder.toml", cylinder)), "");
+  expect_rejected("outside-cylinder.toml", replace(cylinder, "position = [2.1e-3, 0.0, 0.0]", "position = [6e-3, 0.0, 0.0]"),
+                  "particles[1].position", "outside cylinder wall 'cell'");
+}
+
+TEST(SceneValidation, NamesWrittenIntoCsvFilesAreRestricted) {
+  expect_rejected("wall-name.toml", replace(kValidScene, "type = \"plane\"", "type = \"plane\"\nname = \"floor,1\""),
+                  "walls[0].name", "may use only letters, digits");
+  expect_rejected("material-name.toml", replace(replace(kValidScene, "name = \"sand\"", "name = \"sa\\\"nd\""),
+                                                 "friction = 0.3", "friction = 0.3"),
+                  "materials[0].name", "may use only letters, digits");
+}

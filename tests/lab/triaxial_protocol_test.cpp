@@ -9,6 +9,7 @@
 
 #include "io/state_file.hpp"
 #include "io/toml_reader.hpp"
+#include "lab/triaxial/preparation.hpp"
 #include "lab/triaxial/protocol.hpp"
 #include "lab/triaxial/triaxial_lab.hpp"
 #include "measure/anisotropy.hpp"
@@ -259,6 +260,51 @@ TEST(TriaxialProtocolValidation, BadProtocolsAreRejectedWithFileKeyAndReason) {
       {"psd-end", "[specimen]\nparticles = 400\np0_kPa = 200.0\ngrading_diameter_mm = [0.1, 0.3]\n"
                   "grading_passing_percent = [0.0, 90.0]\n", "specimen.grading_passing_percent", "must end at 100"},
       {"unknown-key", spec + "frobnicate = 1\n", "specimen.frobnicate", "unknown key"},
+      // Integers out of range are refused, not truncated to 32 bits (4294967298 -> 2).
+      {"max-trials", spec + "max_trials = 4294967298\n", "specimen.max_trials", "must be an integer in [2, 1000]"},
+      {"threads", spec + "[simulation]\nthreads = 4294967297\n", "simulation.threads", "must be an integer in [0, 4096]"},
+      {"checkpoints-kept", spec + "[output]\ncheckpoints_kept = 4294967296\n", "output.checkpoints_kept",
+       "must be an integer in [1, 1000000]"},
+      // A stress whose value in Pa (and every force derived from it) overflows.
+      {"p0-huge", "[specimen]\nparticles = 400\np0_kPa = 1e307\n", "specimen.p0_kPa", "is out of range"},
+      {"stage-stress-huge", with_stage("type = \"isotropic\"\np_kPa = 1e20\n[stages.stop]\nequilibrium = true\n"),
+       "stages[0].p_kPa", "below the grain's shear modulus"},
+      // Stage names go into series.csv: no comma, quote or newline.
+      {"stage-name-comma", with_stage("name = \"shear,1\"\ntype = \"drained\"\naxial_strain_rate = 1.0\n"
+                                      "[stages.stop]\nmax_steps = 10\n"),
+       "stages[0].name", "may use only letters, digits"},
+      {"stage-name-quote", with_stage("name = 'a\"b'\ntype = \"drained\"\naxial_strain_rate = 1.0\n"
+                                      "[stages.stop]\nmax_steps = 10\n"),
+       "stages[0].name", "may use only letters, digits"},
+      {"stage-name-newline", with_stage("name = \"a\\nb\"\ntype = \"drained\"\naxial_strain_rate = 1.0\n"
+                                        "[stages.stop]\nmax_steps = 10\n"),
+       "stages[0].name", "may use only letters, digits"},
+      // save_state: a plain *.state file name in the run directory that nothing else uses.
+      {"save-series", with_stage("type = \"drained\"\naxial_strain_rate = 1.0\nsave_state = \"series.csv\"\n"
+                                 "[stages.stop]\nmax_steps = 10\n"),
+       "stages[0].save_state", "clashes with the run's own series.csv"},
+      {"save-protocol", with_stage("type = \"drained\"\naxial_strain_rate = 1.0\nsave_state = \"protocol.toml\"\n"
+                                   "[stages.stop]\nmax_steps = 10\n"),
+       "stages[0].save_state", "clashes with the run's own protocol.toml"},
+      {"save-consolidated", with_stage("type = \"drained\"\naxial_strain_rate = 1.0\n"
+                                       "save_state = \"consolidated.state\"\n[stages.stop]\nmax_steps = 10\n"),
+       "stages[0].save_state", "clashes with the run's own consolidated.state"},
+      {"save-parent", with_stage("type = \"drained\"\naxial_strain_rate = 1.0\nsave_state = \"../x.state\"\n"
+                                 "[stages.stop]\nmax_steps = 10\n"),
+       "stages[0].save_state", "must be a plain file name"},
+      {"save-subdir", with_stage("type = \"drained\"\naxial_strain_rate = 1.0\nsave_state = \"nosuchdir/q.state\"\n"
+                                 "[stages.stop]\nmax_steps = 10\n"),
+       "stages[0].save_state", "must be a plain file name"},
+      {"save-empty", with_stage("type = \"drained\"\naxial_strain_rate = 1.0\nsave_state = \"\"\n"
+                                "[stages.stop]\nmax_steps = 10\n"),
+       "stages[0].save_state", "must not be empty"},
+      {"save-suffix", with_stage("type = \"drained\"\naxial_strain_rate = 1.0\nsave_state = \"q.bin\"\n"
+                                 "[stages.stop]\nmax_steps = 10\n"),
+       "stages[0].save_state", "must end in \".state\""},
+      {"save-twice", with_stage("type = \"drained\"\naxial_strain_rate = 1.0\nsave_state = \"q.state\"\n"
+                                "[stages.stop]\nmax_steps = 10\n[[stages]]\ntype = \"drained\"\n"
+                                "axial_strain_rate = 1.0\nsave_state = \"q.state\"\n[stages.stop]\nmax_steps = 10\n"),
+       "stages[1].save_state", "is also the save_state of stage 1"},
   };
   for (const Case& c : cases) {
     const std::string path = write(std::string("bad-") + c.name + ".toml", c.text);
@@ -271,6 +317,35 @@ TEST(TriaxialProtocolValidation, BadProtocolsAreRejectedWithFileKeyAndReason) {
     EXPECT_NE(message.find(path), std::string::npos) << c.name << ": " << message;
     EXPECT_NE(message.find("'" + c.key + "'"), std::string::npos) << c.name << ": " << message;
     EXPECT_NE(message.find(c.reason), std::string::npos) << c.name << ": " << message;
+  }
+}
+
+TEST(TriaxialProtocolValidation, SpecimenSizeIsEstimatedBeforeDrawingAndAbsurdSizesAreRefused) {
+  // The estimate from the volume and the grading's mean particle volume is within 3 % of the
+  // count the preparation draws, for the default (Toyoura-like) grading and a uniform one.
+  for (const char* grading : {"", "grading_diameter_mm = [0.15, 0.30]\ngrading_passing_percent = [0.0, 100.0]\n"}) {
+    const std::string file = write("size-estimate.toml", std::string("[specimen]\ndiameter_mm = 2.5\n") + grading +
+                                                             "p0_kPa = 200.0\ntarget_void_ratio = 0.56\n");
+    const ProtocolSpec spec = load_protocol(file);
+    Random random{spec.specimen->seed};
+    const double drawn = static_cast<double>(plan_specimen(spec, random).diameters.size());
+    const SpecimenSizeEstimate e = estimate_specimen_size(spec);
+    std::printf("  D = 2.5 mm%s: estimated %.0f particles, drawn %.0f\n", *grading ? " (uniform 0.15-0.30 mm)" : "",
+                e.particles, drawn);
+    EXPECT_NEAR(e.particles / drawn, 1.0, 0.03);
+  }
+  // diameter_mm = 1e6: about 1e20 particles; refused with the numbers before any is drawn.
+  const std::string huge = write("size-huge.toml", "[specimen]\ndiameter_mm = 1e6\np0_kPa = 200.0\n");
+  const ProtocolSpec spec = load_protocol(huge);
+  Random random{1};
+  try {
+    plan_specimen(spec, random);
+    ADD_FAILURE() << "not refused";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(huge + ": key 'specimen.diameter_mm'"), std::string::npos) << m;
+    EXPECT_NE(m.find("more than the limit of 5e+07 particles"), std::string::npos) << m;
+    EXPECT_NE(m.find("GB of memory"), std::string::npos) << m;
   }
 }
 

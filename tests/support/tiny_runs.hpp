@@ -1,0 +1,43 @@
+#pragma once
+// Tiny protocol runs for the command-line tests: a 400-sphere specimen prepared once per test
+// process (about a second), and short stage lists that start from it.
+#include <filesystem>
+#include <string>
+
+#include "support/files.hpp"
+#include "support/process.hpp"
+
+namespace grainlab::test {
+
+inline const std::string kGrainlab = GRAINLAB_BINARY;
+
+inline const char* kTinySpecimen = R"([specimen]
+particles = 400
+grading_diameter_mm = [0.15, 0.30]
+grading_passing_percent = [0.0, 100.0]
+allow_small_diameter_ratio = true
+p0_kPa = 200.0
+compaction_friction = 0.1
+growth_steps = 2000
+)";
+
+// The consolidated state of the tiny specimen (prepared on the first call).
+inline const std::string& tiny_consolidated_state() {
+  static const std::string path = [] {
+    const std::string folder = temp_folder("grainlab-tiny-specimen");
+    std::filesystem::remove_all(folder + "/prep");
+    write_file(folder, "prep.toml", kTinySpecimen);
+    shell(kGrainlab + " run " + folder + "/prep.toml -o " + folder + "/prep > " + folder + "/prep.log 2>&1");
+    return folder + "/prep/consolidated.state";
+  }();
+  return path;
+}
+
+// A protocol from the tiny specimen's state: one drained stage of `steps` steps, then `extra`.
+inline std::string tiny_protocol(int steps = 600, const std::string& extra = "") {
+  return "[start]\nstate = \"" + tiny_consolidated_state() + "\"\n" +
+         "[[stages]]\nname = \"shear\"\ntype = \"drained\"\naxial_strain_rate = 5.0\n[stages.stop]\nmax_steps = " +
+         std::to_string(steps) + "\n" + extra;
+}
+
+}  // namespace grainlab::test
