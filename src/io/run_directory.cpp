@@ -101,7 +101,7 @@ void remove_earlier_run(const fs::path& dir, NewRunDirectory& out) {
     remove_file(dir / n, out.removed);
     remove_file(dir / (n + ".tmp"), out.removed);
   }
-  const std::regex checkpoint(R"(step-\d+\.state(\.tmp)?)");
+  const std::regex checkpoint(R"((step-\d+|preparation|preparation-trial-\d+)\.state(\.tmp)?)");
   clean_folder(dir / "checkpoints", [&](const std::string& n) { return std::regex_match(n, checkpoint); }, out);
   const std::regex snapshot(R"((particles|contacts|walls)(_\d+\.vtu|\.pvd))");
   clean_folder(dir / "vtk", [&](const std::string& n) { return std::regex_match(n, snapshot); }, out);

@@ -66,13 +66,30 @@ std::vector<std::string> checkpoints_newest_first(const std::string& dir) {
   std::vector<std::string> files;
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir + "/checkpoints", ec))
-    if (e.path().extension() == ".state") files.push_back(e.path().string());
+    if (e.path().extension() == ".state" && e.path().filename().string().rfind("step-", 0) == 0)
+      files.push_back(e.path().string());
   std::sort(files.begin(), files.end(), std::greater<>());  // step-NNNNNNNNNNNN.state: names sort by step
   return files;
 }
 
 std::string checkpoint_path(const std::string& dir, std::uint64_t step) {
   return fmt::format("{}/checkpoints/step-{:012d}.state", dir, step);
+}
+
+std::string preparation_checkpoint_path(const std::string& dir) { return dir + "/checkpoints/preparation.state"; }
+
+std::string preparation_trial_path(const std::string& dir, std::size_t trial) {
+  return fmt::format("{}/checkpoints/preparation-trial-{:03d}.state", dir, trial);
+}
+
+void remove_preparation_checkpoints(const std::string& dir, const std::vector<std::string>& keep) {
+  std::error_code ec;
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/checkpoints", ec))
+    if (e.path().filename().string().rfind("preparation", 0) == 0 &&
+        std::find(keep.begin(), keep.end(), e.path().string()) == keep.end())
+      files.push_back(e.path());
+  for (const auto& f : files) std::filesystem::remove(f, ec);
 }
 
 void prune_checkpoints(const std::string& dir, int kept) {

@@ -30,4 +30,11 @@ std::string checkpoint_path(const std::string& run_directory, std::uint64_t step
 // Removes all but the newest `kept`.
 void prune_checkpoints(const std::string& run_directory, int kept);
 
+// The preparation's checkpoint, written after each compaction trial: the grown cloud (its model
+// state) with the trials so far, and the state the best trial so far ended in.
+std::string preparation_checkpoint_path(const std::string& run_directory);
+std::string preparation_trial_path(const std::string& run_directory, std::size_t trial);
+// Removes the preparation's checkpoint files but those in `keep`.
+void remove_preparation_checkpoints(const std::string& run_directory, const std::vector<std::string>& keep = {});
+
 }  // namespace grainlab

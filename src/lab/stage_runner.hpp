@@ -71,6 +71,7 @@ class StageRunner {
     protocol_text_ = std::move(protocol_text);
   }
   const std::string& run_id() const { return run_id_; }
+  const std::string& protocol_text() const { return protocol_text_; }
 
   void set_preparation_report(nlohmann::json report) { preparation_report_ = std::move(report); }
   void set_start_state(std::string path) { start_state_ = std::move(path); }

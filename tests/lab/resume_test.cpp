@@ -12,6 +12,7 @@
 #include <string>
 
 #include "support/files.hpp"
+#include "support/process.hpp"
 
 namespace {
 
@@ -113,4 +114,51 @@ checkpoint_every = 2500
   std::filesystem::resize_file(files.back(), 100);
   shell(kBinary + " resume " + d + "/whole > " + log + " 2>&1");
   EXPECT_NE(read(log).find("checksum mismatch"), std::string::npos) << read(log);
+}
+
+TEST(Resume, PreparationStoppedAfterACompactionTrialContinuesFromItsCheckpoint) {
+  // A friction search of two trials (mu_c = 0, then the test friction 0.3 reaches e0 = 0.85 within
+  // 0.01) and a short stage.
+  const std::string d = dir();
+  std::ofstream(d + "/search.toml") << R"(
+[specimen]
+particles = 400
+grading_diameter_mm = [0.15, 0.30]
+grading_passing_percent = [0.0, 100.0]
+allow_small_diameter_ratio = true
+p0_kPa = 200.0
+target_void_ratio = 0.85
+void_ratio_tolerance = 0.01
+growth_steps = 2000
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 5.0
+[stages.stop]
+max_steps = 1000
+[output]
+every = 100
+)";
+  for (const char* name : {"search-whole", "search-stopped"}) std::filesystem::remove_all(d + "/" + name);
+  ASSERT_EQ(shell(kBinary + " run " + d + "/search.toml -o " + d + "/search-whole > " + d + "/search-whole.log 2>&1"), 0)
+      << read(d + "/search-whole.log");
+  // Stopped by SIGINT as soon as the first trial's checkpoint is there (during the second trial).
+  const std::string out = d + "/search-stopped";
+  grainlab::test::Child run({kBinary, "run", d + "/search.toml", "-o", out}, out + ".log");
+  ASSERT_TRUE(grainlab::test::wait_until(
+      [&] { return std::filesystem::exists(out + "/checkpoints/preparation.state"); }, 60))
+      << read(out + ".log");
+  run.signal(SIGINT);
+  // Expected: exit 3, naming the checkpoint and the resume command; resume replays the first
+  // trial from the checkpoint, computes the second, and the specimen and the series are those of
+  // the run that never stopped, byte for byte.
+  EXPECT_EQ(run.wait(60), 3) << read(out + ".log");
+  EXPECT_NE(read(out + ".log").find("the preparation resumes after compaction trial 1"), std::string::npos)
+      << read(out + ".log");
+  EXPECT_NE(read(out + ".log").find("resume with: grainlab resume " + out), std::string::npos) << read(out + ".log");
+  ASSERT_EQ(shell(kBinary + " resume " + out + " > " + out + ".resume.log 2>&1"), 0) << read(out + ".resume.log");
+  EXPECT_NE(read(out + ".resume.log").find("(from the checkpoint)"), std::string::npos) << read(out + ".resume.log");
+  EXPECT_TRUE(read(out + "/consolidated.state") == read(d + "/search-whole/consolidated.state"));
+  EXPECT_TRUE(read(out + "/series.csv") == read(d + "/search-whole/series.csv"));
+  EXPECT_FALSE(std::filesystem::exists(out + "/checkpoints/preparation.state"));  // not needed any more
 }

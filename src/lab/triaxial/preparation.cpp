@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
 #include <sstream>
 
 #include "integrate/time_step.hpp"
+#include "io/state_file.hpp"
 #include "io/toml_reader.hpp"
+#include "lab/checkpoint.hpp"
 #include "measure/anisotropy.hpp"
 #include "util/interrupt.hpp"
 
@@ -142,105 +145,139 @@ nlohmann::json SpecimenPreparation::run() {
   report["d_min_m"] = d_min;
   report["d_mean_m"] = lab.mean_diameter;
 
-  // 2. Random non-overlapping cloud: full-size solid fraction 0.5 in the container, particles
-  //    placed at 0.8 of their size (solid fraction 0.26), then the cloud and the container are
-  //    compressed affinely to full size (equivalent to PFC's radius expansion), frictionless.
-  const double phi_target = 1.0 / (1.0 + void_ratio_for_size);
-  const double scale_loose = std::cbrt(phi_target / 0.5);
-  const double placement_scale = 1.25;
-  const double radius_c = 0.5 * diameter * scale_loose * placement_scale;
-  const double height_c = s.height_to_diameter * diameter * scale_loose * placement_scale;
+  Saved saved;
+  const bool resumed = resume && load_checkpoint(saved);
+  Simulation grown;
+  std::uint64_t growth_total = 0;
+  if (resumed) {
+    grown = sim;  // loaded with the lab state
+    random.state = saved.random_state;
+    growth_total = saved.growth_total;
+  } else {
+    // 2. Random non-overlapping cloud: full-size solid fraction 0.5 in the container, particles
+    //    placed at 0.8 of their size (solid fraction 0.26), then the cloud and the container are
+    //    compressed affinely to full size (equivalent to PFC's radius expansion), frictionless.
+    const double phi_target = 1.0 / (1.0 + void_ratio_for_size);
+    const double scale_loose = std::cbrt(phi_target / 0.5);
+    const double placement_scale = 1.25;
+    const double radius_c = 0.5 * diameter * scale_loose * placement_scale;
+    const double height_c = s.height_to_diameter * diameter * scale_loose * placement_scale;
 
-  sim = Simulation{};
-  Material prep_grain = spec_.grain;
-  prep_grain.friction = 0.0;
-  sim.materials = {prep_grain, spec_.wall};
-  lab.grain_friction = spec_.grain.friction;
-  lab.density_scaling = spec_.density_scaling;
-  lab.cell = TriaxialCell::create(sim, radius_c, 0.0, height_c, 1);
-  {
-    // Uniform grid for the overlap test; cell edge = d_max.
-    const int nxy = std::max(1, static_cast<int>(2 * radius_c / d_max));
-    const int nz = std::max(1, static_cast<int>(height_c / d_max));
-    std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(nxy) * nxy * nz);
-    auto cell_of = [&](const Vec3& x, int& i, int& j, int& k) {
-      i = std::clamp(static_cast<int>((x.x + radius_c) / (2 * radius_c) * nxy), 0, nxy - 1);
-      j = std::clamp(static_cast<int>((x.y + radius_c) / (2 * radius_c) * nxy), 0, nxy - 1);
-      k = std::clamp(static_cast<int>(x.z / height_c * nz), 0, nz - 1);
-    };
-    for (double d : diameters) {
-      if (const int signal = interrupt_signal().load()) throw Interrupted{signal, "", "while placing the particles"};
-      const double r = 0.5 * d;
-      bool placed = false;
-      for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
-        const double rx = (2 * random.uniform() - 1) * (radius_c - r), ry = (2 * random.uniform() - 1) * (radius_c - r);
-        if (rx * rx + ry * ry > (radius_c - r) * (radius_c - r)) continue;
-        const Vec3 x{rx, ry, r + random.uniform() * (height_c - 2 * r)};
-        int ci, cj, ck;
-        cell_of(x, ci, cj, ck);
-        bool free = true;
-        for (int k = std::max(0, ck - 1); k <= std::min(nz - 1, ck + 1) && free; ++k)
-          for (int j = std::max(0, cj - 1); j <= std::min(nxy - 1, cj + 1) && free; ++j)
-            for (int i = std::max(0, ci - 1); i <= std::min(nxy - 1, ci + 1) && free; ++i)
-              for (std::uint32_t q : grid[(static_cast<std::size_t>(k) * nxy + j) * nxy + i]) {
-                const double reach = r + sim.particles.radius[q];
-                if (norm2(sim.particles.position[q] - x) < reach * reach) { free = false; break; }
-              }
-        if (!free) continue;
-        grid[(static_cast<std::size_t>(ck) * nxy + cj) * nxy + ci].push_back(static_cast<std::uint32_t>(sim.particles.size()));
-        sim.particles.add(x, r, {}, {}, 0, spec_.grain.density);
-        placed = true;
+    sim = Simulation{};
+    Material prep_grain = spec_.grain;
+    prep_grain.friction = 0.0;
+    sim.materials = {prep_grain, spec_.wall};
+    lab.grain_friction = spec_.grain.friction;
+    lab.density_scaling = spec_.density_scaling;
+    lab.cell = TriaxialCell::create(sim, radius_c, 0.0, height_c, 1);
+    {
+      // Uniform grid for the overlap test; cell edge = d_max.
+      const int nxy = std::max(1, static_cast<int>(2 * radius_c / d_max));
+      const int nz = std::max(1, static_cast<int>(height_c / d_max));
+      std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(nxy) * nxy * nz);
+      auto cell_of = [&](const Vec3& x, int& i, int& j, int& k) {
+        i = std::clamp(static_cast<int>((x.x + radius_c) / (2 * radius_c) * nxy), 0, nxy - 1);
+        j = std::clamp(static_cast<int>((x.y + radius_c) / (2 * radius_c) * nxy), 0, nxy - 1);
+        k = std::clamp(static_cast<int>(x.z / height_c * nz), 0, nz - 1);
+      };
+      for (double d : diameters) {
+        if (const int signal = interrupt_signal().load()) throw Interrupted{signal, "", "while placing the particles"};
+        const double r = 0.5 * d;
+        bool placed = false;
+        for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
+          const double rx = (2 * random.uniform() - 1) * (radius_c - r), ry = (2 * random.uniform() - 1) * (radius_c - r);
+          if (rx * rx + ry * ry > (radius_c - r) * (radius_c - r)) continue;
+          const Vec3 x{rx, ry, r + random.uniform() * (height_c - 2 * r)};
+          int ci, cj, ck;
+          cell_of(x, ci, cj, ck);
+          bool free = true;
+          for (int k = std::max(0, ck - 1); k <= std::min(nz - 1, ck + 1) && free; ++k)
+            for (int j = std::max(0, cj - 1); j <= std::min(nxy - 1, cj + 1) && free; ++j)
+              for (int i = std::max(0, ci - 1); i <= std::min(nxy - 1, ci + 1) && free; ++i)
+                for (std::uint32_t q : grid[(static_cast<std::size_t>(k) * nxy + j) * nxy + i]) {
+                  const double reach = r + sim.particles.radius[q];
+                  if (norm2(sim.particles.position[q] - x) < reach * reach) { free = false; break; }
+                }
+          if (!free) continue;
+          grid[(static_cast<std::size_t>(ck) * nxy + cj) * nxy + ci].push_back(static_cast<std::uint32_t>(sim.particles.size()));
+          sim.particles.add(x, r, {}, {}, 0, spec_.grain.density);
+          placed = true;
+        }
+        if (!placed) throw std::runtime_error("specimen generation: could not place a particle without overlap");
       }
-      if (!placed) throw std::runtime_error("specimen generation: could not place a particle without overlap");
     }
-  }
-  for (std::size_t i = 0; i < sim.particles.size(); ++i) {  // density (mass) scaling, off by default
-    sim.particles.mass[i] *= spec_.density_scaling;
-    sim.particles.inertia[i] *= spec_.density_scaling;
-  }
-  sim.settings.time_step = plan.time_step;
-  sim.settings.local_damping = spec_.local_damping;
-  sim.settings.skin = 0.2 * (0.5 * d_min);
-  sim.settings.threads = spec_.run.threads;
-  sim.initialize();
+    for (std::size_t i = 0; i < sim.particles.size(); ++i) {  // density (mass) scaling, off by default
+      sim.particles.mass[i] *= spec_.density_scaling;
+      sim.particles.inertia[i] *= spec_.density_scaling;
+    }
+    sim.settings.time_step = plan.time_step;
+    sim.settings.local_damping = spec_.local_damping;
+    sim.settings.skin = 0.2 * (0.5 * d_min);
+    sim.settings.threads = spec_.run.threads;
+    sim.initialize();
 
-  // Affine compression of the cloud and the container by 1/placement_scale.
-  const std::uint64_t growth_steps = s.growth_steps;
-  const double factor_per_step = std::pow(1.0 / placement_scale, 1.0 / static_cast<double>(growth_steps));
-  for (std::uint64_t k = 0; k < growth_steps; ++k) {
-    if (const int signal = interrupt_signal().load()) throw Interrupted{signal, "", "while growing the particle cloud"};
-    const double z_mid = 0.5 * (sim.walls[lab.cell.bottom].point.z + sim.walls[lab.cell.top].point.z);
-    for (Vec3& x : sim.particles.position) {
-      x.x *= factor_per_step;
-      x.y *= factor_per_step;
-      x.z = z_mid + (x.z - z_mid) * factor_per_step;
+    // Affine compression of the cloud and the container by 1/placement_scale.
+    const std::uint64_t growth_steps = s.growth_steps;
+    const double factor_per_step = std::pow(1.0 / placement_scale, 1.0 / static_cast<double>(growth_steps));
+    for (std::uint64_t k = 0; k < growth_steps; ++k) {
+      if (const int signal = interrupt_signal().load()) throw Interrupted{signal, "", "while growing the particle cloud"};
+      const double z_mid = 0.5 * (sim.walls[lab.cell.bottom].point.z + sim.walls[lab.cell.top].point.z);
+      for (Vec3& x : sim.particles.position) {
+        x.x *= factor_per_step;
+        x.y *= factor_per_step;
+        x.z = z_mid + (x.z - z_mid) * factor_per_step;
+      }
+      const double dt = sim.settings.time_step;
+      const double half_height = 0.5 * lab.cell.height(sim);
+      sim.walls[lab.cell.bottom].normal_velocity = half_height * (1 - factor_per_step) / dt;
+      sim.walls[lab.cell.top].normal_velocity = half_height * (1 - factor_per_step) / dt;
+      sim.walls[lab.cell.lateral].radius_rate = -lab.cell.radius(sim) * (1 - factor_per_step) / dt;
+      sim.advance();
     }
-    const double dt = sim.settings.time_step;
-    const double half_height = 0.5 * lab.cell.height(sim);
-    sim.walls[lab.cell.bottom].normal_velocity = half_height * (1 - factor_per_step) / dt;
-    sim.walls[lab.cell.top].normal_velocity = half_height * (1 - factor_per_step) / dt;
-    sim.walls[lab.cell.lateral].radius_rate = -lab.cell.radius(sim) * (1 - factor_per_step) / dt;
-    sim.advance();
+    for (Wall& w : sim.walls) w.normal_velocity = w.radius_rate = 0.0;
+    grown = sim;
+    growth_total = sim.step;
   }
-  for (Wall& w : sim.walls) w.normal_velocity = w.radius_rate = 0.0;
-  const Simulation grown = sim;
-  const std::uint64_t growth_total = sim.step;
 
   // 3. Isotropic compaction to p'0 with a compaction friction; friction search for a target e0.
   auto e_of = [&](const PreparationTrial& t) { return s.target_is_interior ? t.void_ratio_interior : t.void_ratio_chamber; };
   Simulation best;
   PreparationTrial best_trial{};
   double best_error = INFINITY;
+  std::size_t best_index = 0;
+  const std::uint64_t random_state = random.state;
   auto trial = [&](double friction) {
-    Simulation result;
+    const std::size_t k = trials.size();
     PreparationTrial t{};
-    compaction_trial(grown, friction, result, t);
+    Simulation result;
+    const bool replayed = k < saved.trials.size();  // done before the checkpoint: its result as it was
+    if (replayed) {
+      t = saved.trials[k];
+      if (t.compaction_friction != friction)
+        throw std::runtime_error(fmt::format("{}: the preparation checkpoint's trial {} used friction {}, the search "
+                                             "asks for {}; run again with --overwrite",
+                                             preparation_checkpoint_path(run_directory), k + 1, t.compaction_friction,
+                                             friction));
+    } else {
+      compaction_trial(grown, friction, result, t);
+    }
     trials.push_back(t);
     if (!quiet_)
-      fmt::print("  compaction trial {}: friction {:.4f} -> e = {:.4f} (chamber), {:.4f} (interior), {} steps, {:.1f} s\n",
-                  trials.size(), friction, t.void_ratio_chamber, t.void_ratio_interior, t.steps, t.wall_seconds);
+      fmt::print("  compaction trial {}: friction {:.4f} -> e = {:.4f} (chamber), {:.4f} (interior), {} steps, {:.1f} s{}\n",
+                 trials.size(), friction, t.void_ratio_chamber, t.void_ratio_interior, t.steps, t.wall_seconds,
+                 replayed ? " (from the checkpoint)" : "");
     const double error = s.target_void_ratio ? std::abs(e_of(t) - *s.target_void_ratio) : 0.0;
-    if (error < best_error) best_error = error, best = result, best_trial = t;
+    const bool better = error < best_error;
+    if (better) {
+      best_error = error, best_trial = t, best_index = k;
+      if (!replayed) {
+        best = std::move(result);
+      } else if (k == saved.best_index) {  // the best of the replayed trials: its saved end state
+        std::vector<char> extra;
+        load_state(preparation_trial_path(run_directory, k + 1), best, extra);
+      }
+    }
+    if (!replayed) write_checkpoint(grown, random_state, growth_total, best_index, better ? &best : nullptr);
     return e_of(t);
   };
   if (!s.target_void_ratio) {
@@ -321,6 +358,79 @@ nlohmann::json SpecimenPreparation::run() {
                sim.particles.size(), 2e3 * m.radius, 1e3 * m.height, m.void_ratio_chamber, m.void_ratio_interior,
                m.walls.mean / kPa, fabric.fabric_deviatoric, trials.size(), seconds_since(start));
   return report;
+}
+
+constexpr std::uint32_t kPreparationCheckpointVersion = 1;
+
+void SpecimenPreparation::write_checkpoint(const Simulation& grown, std::uint64_t random_state, std::uint64_t growth_total,
+                                           std::size_t best_index, const Simulation* new_best) {
+  if (run_directory.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(run_directory + "/checkpoints", ec);
+  BinaryWriter lab_bytes;
+  wing_.write_lab_state(lab_bytes);
+  // The best trial's end state first, then the checkpoint that names it, then the older trial
+  // files: a stop at any moment leaves a checkpoint whose best trial file is there.
+  if (new_best) save_state(preparation_trial_path(run_directory, best_index + 1), *new_best, lab_bytes.bytes());
+  BinaryWriter w;
+  w.pod(kPreparationCheckpointVersion);
+  w.str(runner_.run_id());
+  const std::string& text = runner_.protocol_text();
+  w.pod<std::uint64_t>(fnv1a64(text.data(), text.size()));
+  w.vec(lab_bytes.bytes());
+  w.pod(random_state);
+  w.pod(growth_total);
+  w.pod<std::uint64_t>(trials.size());
+  for (const PreparationTrial& t : trials) {
+    w.pod(t.compaction_friction); w.pod(t.void_ratio_chamber); w.pod(t.void_ratio_interior); w.pod(t.steps);
+    w.pod(t.wall_seconds);
+  }
+  w.pod<std::uint64_t>(best_index);
+  checkpoint = preparation_checkpoint_path(run_directory);
+  save_state(checkpoint, grown, w.bytes());
+  remove_preparation_checkpoints(run_directory, {checkpoint, preparation_trial_path(run_directory, best_index + 1)});
+}
+
+bool SpecimenPreparation::load_checkpoint(Saved& saved) {
+  const std::string path = preparation_checkpoint_path(run_directory);
+  if (run_directory.empty() || !std::filesystem::exists(path)) return false;
+  std::vector<char> extra;
+  load_state(path, sim, extra);
+  BinaryReader r(extra.data(), extra.size());
+  if (r.pod<std::uint32_t>() != kPreparationCheckpointVersion)
+    throw std::runtime_error(fmt::format("{}: unsupported preparation checkpoint version", path));
+  const std::string run_id = r.str();
+  if (!runner_.run_id().empty() && run_id != runner_.run_id()) {
+    fmt::print(stderr, "warning: skipping {}: it belongs to another run (run id {}); preparing from the start\n", path,
+               run_id);
+    return false;
+  }
+  const std::string& text = runner_.protocol_text();
+  if (r.pod<std::uint64_t>() != fnv1a64(text.data(), text.size()))
+    throw ConfigError(fmt::format("{}/protocol.toml was edited after the run started; resume continues the run as it "
+                                  "was: restore the file, or start a new run with the edited protocol",
+                                  run_directory));
+  {
+    const std::vector<char> lab_bytes = r.vec<char>();
+    BinaryReader in(lab_bytes.data(), lab_bytes.size());
+    wing_.read_lab_state(in);
+  }
+  saved.random_state = r.pod<std::uint64_t>();
+  saved.growth_total = r.pod<std::uint64_t>();
+  const auto n = r.pod<std::uint64_t>();
+  if (n > r.remaining() / 40) throw std::runtime_error(fmt::format("{}: corrupt trial count", path));
+  for (std::uint64_t k = 0; k < n; ++k) {
+    PreparationTrial t{};
+    t.compaction_friction = r.pod<double>(); t.void_ratio_chamber = r.pod<double>();
+    t.void_ratio_interior = r.pod<double>(); t.steps = r.pod<std::uint64_t>(); t.wall_seconds = r.pod<double>();
+    saved.trials.push_back(t);
+  }
+  saved.best_index = static_cast<std::size_t>(r.pod<std::uint64_t>());
+  if (!saved.trials.empty() && saved.best_index >= saved.trials.size())
+    throw std::runtime_error(fmt::format("{}: corrupt best trial index", path));
+  if (!quiet_)
+    fmt::print("resuming the preparation from {}: {} compaction trials done\n", path, saved.trials.size());
+  return true;
 }
 
 void SpecimenPreparation::compaction_trial(const Simulation& grown, double friction, Simulation& out,

@@ -52,7 +52,23 @@ class SpecimenPreparation {
   nlohmann::json run();
   std::vector<PreparationTrial> trials;
 
+  // With a run directory, a checkpoint after each compaction trial (checkpoint.hpp:
+  // preparation_checkpoint_path); `resume`: continue from it (the grown cloud is loaded, the
+  // trials already done are taken from it, the rest computed), ending exactly as a preparation
+  // that never stopped. `checkpoint` is the last one written ("" before the first trial ends).
+  std::string run_directory;
+  bool resume = false;
+  std::string checkpoint;
+
  private:
+  struct Saved {  // what a preparation checkpoint holds besides the grown model
+    std::uint64_t random_state = 0, growth_total = 0;
+    std::vector<PreparationTrial> trials;
+    std::size_t best_index = 0;
+  };
+  bool load_checkpoint(Saved& saved);
+  void write_checkpoint(const Simulation& grown, std::uint64_t random_state, std::uint64_t growth_total,
+                        std::size_t best_index, const Simulation* new_best);
   void compaction_trial(const Simulation& grown, double friction, Simulation& out, PreparationTrial& trial);
   const ProtocolSpec& spec_;
   TriaxialWing& wing_;

@@ -7,7 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "lab/checkpoint.hpp"
 #include "lab/triaxial/preparation.hpp"
+#include "util/interrupt.hpp"
 
 namespace grainlab {
 
@@ -66,10 +68,22 @@ int TriaxialTest::run() {
   }
   runner_->set_run_identity(new_run_id(), text);
   runner_->write_manifest(0.0);  // the run id from the start; rewritten after preparation and at the end
+  return prepare_and_run(start, false);
+}
+
+int TriaxialTest::prepare_and_run(Clock::time_point start, bool resume_preparation) {
   if (spec_->specimen) {
     SpecimenPreparation preparation(*spec_, *wing_, *runner_, quiet);
+    preparation.run_directory = dir_;
+    preparation.resume = resume_preparation;
     try {
       runner_->set_preparation_report(preparation.run());
+    } catch (const Interrupted& e) {
+      trials_ = preparation.trials;
+      if (preparation.checkpoint.empty()) throw;
+      throw Interrupted{e.signal, preparation.checkpoint,
+                        fmt::format("{}; the preparation resumes after compaction trial {}", e.during,
+                                    preparation.trials.size())};
     } catch (...) {
       trials_ = preparation.trials;  // what the search tried before it gave up
       throw;
@@ -81,8 +95,10 @@ int TriaxialTest::run() {
   }
   runner_->write_manifest(std::chrono::duration<double>(Clock::now() - start).count());  // rewritten at the end
   runner_->start_recording();
-  // A checkpoint before the first stage: a run killed early resumes without preparing again.
+  // A checkpoint before the first stage: a run killed early resumes without preparing again;
+  // the preparation's own checkpoints are no longer needed.
   if (!spec_->stages.empty()) runner_->write_checkpoint(0, nullptr);
+  remove_preparation_checkpoints(dir_);
   return runner_->run_stages(spec_->stages, spec_->stage_control(), 0, nullptr, start);
 }
 
@@ -108,6 +124,10 @@ int TriaxialTest::resume(const std::string& directory, bool quiet) {
   }
   runner.set_run_identity(run_id, read_text(protocol));
   if (!test.spec_->specimen) runner.set_start_state(test.spec_->start_state);
+  // Stopped while preparing the specimen, after a compaction trial: the preparation continues.
+  if (test.spec_->specimen && checkpoints_newest_first(directory).empty() &&
+      std::filesystem::exists(preparation_checkpoint_path(directory)))
+    return test.prepare_and_run(start, true);
   std::optional<StageState> runtime;
   const std::size_t next_stage = runner.resume_from_checkpoint(runtime);
   test.wing_->sim.settings.threads = test.spec_->run.threads;

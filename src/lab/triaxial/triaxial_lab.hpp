@@ -49,6 +49,9 @@ class TriaxialTest {
   std::string dir_;
   std::unique_ptr<TriaxialWing> wing_;
   std::unique_ptr<StageRunner> runner_;
+  // From the preparation (or the start state) on: the stages, their records. `resume_preparation`:
+  // the preparation continues from its checkpoint.
+  int prepare_and_run(Clock::time_point start, bool resume_preparation);
   std::vector<PreparationTrial> trials_;
   NewRunDirectory directory_;  // the lock on dir_, while this object lives
 };
