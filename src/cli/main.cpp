@@ -91,6 +91,7 @@ int run_protocol(const std::string& file, const std::string& out_dir, bool overw
 
 int check_protocol(const std::string& file) {
   const ProtocolSpec spec = load_protocol(file);
+  if (spec.specimen) check_specimen_size(spec);  // before anything is drawn
   fmt::print("{}: valid protocol, {} stages\n", file, spec.stages.size());
   std::size_t particles = 0;
   double time_step = 0.0;

@@ -71,10 +71,11 @@ void check_specimen_size(const ProtocolSpec& spec) {
           : fmt::format("a specimen of D = {:g} mm, H/D = {:g} at e = {:g} holds about {:.3g} particles of this grading",
                         s.diameter * 1e3, s.height_to_diameter, s.target_void_ratio.value_or(0.6), e.particles);
   throw ConfigError(fmt::format(
-      "{}: key 'specimen.{}': {}; the preparation would need about {:.3g} GB of memory (this machine has {}){}; "
-      "use a smaller specimen",
-      spec.file, key, what, e.bytes / 1e9, e.memory_total > 0 ? fmt::format("{:.3g} GB", e.memory_total / 1e9) : "an unknown amount",
-      too_many ? fmt::format(", more than the limit of {:.0e} particles", kMaxSpecimenParticles) : ""));
+      "{}: key 'specimen.{}': {}{}; its preparation would need about {:.3g} GB of memory, this machine has {}; use a "
+      "smaller specimen",
+      spec.file, key, what,
+      too_many ? fmt::format(", more than the limit of {:.0e} particles", kMaxSpecimenParticles) : "", e.bytes / 1e9,
+      e.memory_total > 0 ? fmt::format("{:.3g} GB", e.memory_total / 1e9) : "an unknown amount"));
 }
 
 SpecimenPlan plan_specimen(const ProtocolSpec& spec, Random& random) {
@@ -428,6 +429,7 @@ bool SpecimenPreparation::load_checkpoint(Saved& saved) {
   saved.best_index = static_cast<std::size_t>(r.pod<std::uint64_t>());
   if (!saved.trials.empty() && saved.best_index >= saved.trials.size())
     throw std::runtime_error(fmt::format("{}: corrupt best trial index", path));
+  checkpoint = path;  // a stop before the next trial ends resumes from it again
   if (!quiet_)
     fmt::print("resuming the preparation from {}: {} compaction trials done\n", path, saved.trials.size());
   return true;
