@@ -92,6 +92,15 @@ int run_protocol(const std::string& file, const std::string& out_dir, bool overw
 int check_protocol(const std::string& file) {
   const ProtocolSpec spec = load_protocol(file);
   if (spec.specimen) check_specimen_size(spec);  // before anything is drawn
+  Simulation start;                               // [start]: the state, read before the protocol is called valid
+  if (!spec.specimen) {
+    std::vector<char> extra;
+    try {
+      load_state(spec.start_state, start, extra);
+    } catch (const std::exception& e) {
+      throw ConfigError(fmt::format("{}: key 'start.state': {}", spec.start_state_location, e.what()));
+    }
+  }
   fmt::print("{}: valid protocol, {} stages\n", file, spec.stages.size());
   std::size_t particles = 0;
   double time_step = 0.0;
@@ -109,16 +118,9 @@ int check_protocol(const std::string& file) {
                plan.diameter_ratio < s.min_diameter_ratio ? (s.allow_small_diameter_ratio ? ", overridden" : ", WILL BE REFUSED") : "",
                s.confining_stress / 1e3);
   } else {
-    Simulation sim;
-    std::vector<char> extra;
-    try {
-      load_state(spec.start_state, sim, extra);
-    } catch (const std::exception& e) {
-      throw ConfigError(fmt::format("{}: key 'start.state': {}", spec.start_state_location, e.what()));
-    }
-    particles = sim.particles.size();
-    time_step = sim.settings.time_step;
-    fmt::print("  starts from {}: {} particles at step {}\n", spec.start_state, particles, sim.step);
+    particles = start.particles.size();
+    time_step = start.settings.time_step;
+    fmt::print("  starts from {}: {} particles at step {}\n", spec.start_state, particles, start.step);
   }
   fmt::print("  time step {:.4g} s ({} x the Rayleigh step of the smallest sphere)\n", time_step, spec.time_step_factor);
   // Nominal cost, measured on the development machine for a 3,000-sphere specimen; run

@@ -34,6 +34,7 @@ std::vector<std::string> listing(const std::string& dir) {
   std::error_code ec;
   for (const auto& e : fs::recursive_directory_iterator(dir, ec)) {
     std::string entry = fs::relative(e.path(), dir).string();
+    if (entry == "grainlab.lock") continue;  // the lock: its holder writes its pid there
     if (e.is_regular_file()) entry += fmt::format(" {} bytes", e.file_size());
     names.push_back(entry);
   }
@@ -41,10 +42,12 @@ std::vector<std::string> listing(const std::string& dir) {
   return names;
 }
 
+// The checkpoints of a run directory (not the temporary files of one being written).
 std::vector<std::string> checkpoints(const std::string& dir) {
   std::vector<std::string> names;
   std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir + "/checkpoints", ec)) names.push_back(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(dir + "/checkpoints", ec))
+    if (e.path().extension() == ".state") names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
   return names;
 }
