@@ -3,6 +3,8 @@
 // (tests/cli/interrupt_test.cpp). Bad input is refused at once, before any work.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -20,7 +22,7 @@ std::string folder() { return temp_folder("grainlab-exit-code-tests"); }
 
 // `grainlab ARGS`, killed after 60 s (a refusal takes far less); the exit code and the output.
 int run_grainlab(const std::string& args, std::string& log_text) {
-  const std::string log = folder() + "/last.log";
+  const std::string log = folder() + "/last-" + std::to_string(::getpid()) + ".log";
   const int code = shell("timeout -s KILL 60 " + kGrainlab + " " + args + " > " + log + " 2>&1");
   log_text = read_file(log);
   return code;

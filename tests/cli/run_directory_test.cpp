@@ -4,6 +4,8 @@
 // run's checkpoints and refuses an edited protocol, and the first checkpoint of a stage comes early.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
@@ -54,7 +56,7 @@ std::vector<std::string> checkpoints(const std::string& dir) {
 
 // `grainlab ARGS > log 2>&1`; returns the exit code, the output in `log_text`.
 int run_grainlab(const std::string& args, std::string& log_text) {
-  const std::string log = folder() + "/last.log";
+  const std::string log = folder() + "/last-" + std::to_string(::getpid()) + ".log";
   const int code = shell(kGrainlab + " " + args + " > " + log + " 2>&1");
   log_text = read_file(log);
   return code;

@@ -1,6 +1,8 @@
 #pragma once
 // Tiny protocol runs for the command-line tests: a 400-sphere specimen prepared once per test
 // process (about a second), and short stage lists that start from it.
+#include <unistd.h>
+
 #include <filesystem>
 #include <string>
 
@@ -21,16 +23,23 @@ compaction_friction = 0.1
 growth_steps = 2000
 )";
 
-// The consolidated state of the tiny specimen (prepared on the first call).
+// The consolidated state of the tiny specimen (prepared on the first call, in a folder of this
+// process, removed when it exits: tests may run in parallel processes).
 inline const std::string& tiny_consolidated_state() {
-  static const std::string path = [] {
-    const std::string folder = temp_folder("grainlab-tiny-specimen");
-    std::filesystem::remove_all(folder + "/prep");
-    write_file(folder, "prep.toml", kTinySpecimen);
-    shell(kGrainlab + " run " + folder + "/prep.toml -o " + folder + "/prep > " + folder + "/prep.log 2>&1");
-    return folder + "/prep/consolidated.state";
-  }();
-  return path;
+  struct Prepared {
+    std::string folder, state;
+    Prepared() : folder(temp_folder("grainlab-tiny-specimen-" + std::to_string(::getpid()))) {
+      write_file(folder, "prep.toml", kTinySpecimen);
+      shell(kGrainlab + " run " + folder + "/prep.toml -o " + folder + "/prep > " + folder + "/prep.log 2>&1");
+      state = folder + "/prep/consolidated.state";
+    }
+    ~Prepared() {
+      std::error_code ec;
+      std::filesystem::remove_all(folder, ec);
+    }
+  };
+  static const Prepared prepared;
+  return prepared.state;
 }
 
 // A protocol from the tiny specimen's state: one drained stage of `steps` steps, then `extra`.
