@@ -23,7 +23,21 @@ struct SpecimenPlan {
   double diameter_ratio = 0;                // D / d_max
   double time_step = 0;                     // s
 };
+// Refuses (ConfigError) a specimen too large to prepare, before anything is drawn or allocated:
+// the particle count (given, or estimated from the specimen volume and the grading's mean
+// particle volume) above kMaxSpecimenParticles, or the memory the preparation needs (about
+// kPreparationBytesPerParticle each) above the machine's (MemTotal in /proc/meminfo).
 SpecimenPlan plan_specimen(const ProtocolSpec& spec, Random& random);
+
+inline constexpr double kMaxSpecimenParticles = 5e7;
+inline constexpr double kPreparationBytesPerParticle = 2048;  // peak while compacting (model copies, lists)
+struct SpecimenSizeEstimate {
+  double particles = 0;     // expected count
+  double bytes = 0;         // peak memory of the preparation
+  double memory_total = 0;  // bytes of this machine (0: unknown)
+};
+SpecimenSizeEstimate estimate_specimen_size(const ProtocolSpec& spec);
+void check_specimen_size(const ProtocolSpec& spec);
 
 struct PreparationTrial {
   double compaction_friction, void_ratio_chamber, void_ratio_interior;
@@ -38,7 +52,23 @@ class SpecimenPreparation {
   nlohmann::json run();
   std::vector<PreparationTrial> trials;
 
+  // With a run directory, a checkpoint after each compaction trial (checkpoint.hpp:
+  // preparation_checkpoint_path); `resume`: continue from it (the grown cloud is loaded, the
+  // trials already done are taken from it, the rest computed), ending exactly as a preparation
+  // that never stopped. `checkpoint` is the last one written ("" before the first trial ends).
+  std::string run_directory;
+  bool resume = false;
+  std::string checkpoint;
+
  private:
+  struct Saved {  // what a preparation checkpoint holds besides the grown model
+    std::uint64_t random_state = 0, growth_total = 0;
+    std::vector<PreparationTrial> trials;
+    std::size_t best_index = 0;
+  };
+  bool load_checkpoint(Saved& saved);
+  void write_checkpoint(const Simulation& grown, std::uint64_t random_state, std::uint64_t growth_total,
+                        std::size_t best_index, const Simulation* new_best);
   void compaction_trial(const Simulation& grown, double friction, Simulation& out, PreparationTrial& trial);
   const ProtocolSpec& spec_;
   TriaxialWing& wing_;
