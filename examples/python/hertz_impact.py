@@ -4,7 +4,7 @@
     PYTHONPATH=build/python /usr/bin/python3 examples/python/hertz_impact.py
 
 Compares the peak contact force, the peak overlap and the contact duration with Hertz's solution
-(physics.md §9): F_max = 4/3 E* sqrt(R*) delta_max^1.5, delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^0.4.
+(docs/physics.md §9): F_max = 4/3 E* sqrt(R*) delta_max^1.5, delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^0.4.
 """
 import math
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <fmt/format.h>
 
 namespace grainlab {
@@ -87,7 +88,9 @@ void remove_preparation_checkpoints(const std::string& dir, const std::vector<st
   std::vector<std::filesystem::path> files;
   for (const auto& e : std::filesystem::directory_iterator(dir + "/checkpoints", ec))
     if (e.path().filename().string().rfind("preparation", 0) == 0 &&
-        std::find(keep.begin(), keep.end(), e.path().string()) == keep.end())
+        std::none_of(keep.begin(), keep.end(), [&](const std::string& k) {
+          return e.path().string() == k || e.path().string() == run_record_path(k);  // a kept file and its run record
+        }))
       files.push_back(e.path());
   for (const auto& f : files) std::filesystem::remove(f, ec);
 }
@@ -95,7 +98,70 @@ void remove_preparation_checkpoints(const std::string& dir, const std::vector<st
 void prune_checkpoints(const std::string& dir, int kept) {
   const auto files = checkpoints_newest_first(dir);
   std::error_code ec;
-  for (std::size_t k = static_cast<std::size_t>(kept); k < files.size(); ++k) std::filesystem::remove(files[k], ec);
+  for (std::size_t k = static_cast<std::size_t>(kept); k < files.size(); ++k) {
+    std::filesystem::remove(files[k], ec);
+    std::filesystem::remove(run_record_path(files[k]), ec);
+  }
+}
+
+std::string run_record_path(const std::string& checkpoint_file) {
+  const std::string stem = checkpoint_file.ends_with(".state") ? checkpoint_file.substr(0, checkpoint_file.size() - 6)
+                                                              : checkpoint_file;
+  return stem + ".run.json";
+}
+
+void write_run_record(const std::string& checkpoint_file, const nlohmann::json& record) {
+  const std::string path = run_record_path(checkpoint_file), tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << record.dump() << "\n";
+    out.flush();
+    if (!out) throw std::runtime_error(fmt::format("cannot write {}", tmp));
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+std::optional<nlohmann::json> read_run_record(const std::string& checkpoint_file) {
+  std::ifstream in(run_record_path(checkpoint_file));
+  if (!in) return std::nullopt;
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    return std::nullopt;
+  }
+}
+
+nlohmann::json take_key(nlohmann::json& doc, const std::string& key) {
+  nlohmann::json taken;
+  if (doc.is_object()) {
+    if (doc.contains(key)) {
+      taken[key] = doc[key];
+      doc.erase(key);
+    }
+    for (auto& [k, v] : doc.items())
+      if (v.is_structured())
+        if (nlohmann::json t = take_key(v, key); !t.is_null()) taken[k] = std::move(t);
+  } else if (doc.is_array()) {
+    bool any = false;
+    nlohmann::json list = nlohmann::json::array();
+    for (auto& v : doc) {
+      list.push_back(v.is_structured() ? take_key(v, key) : nlohmann::json());
+      any = any || !list.back().is_null();
+    }
+    if (any) taken = std::move(list);
+  }
+  return taken;
+}
+
+void put_back_key(nlohmann::json& doc, const nlohmann::json& taken) {
+  if (taken.is_object() && doc.is_object()) {
+    for (const auto& [k, v] : taken.items()) {
+      if (v.is_structured() && doc.contains(k)) put_back_key(doc[k], v);
+      else doc[k] = v;
+    }
+  } else if (taken.is_array() && doc.is_array()) {
+    for (std::size_t i = 0; i < taken.size() && i < doc.size(); ++i) put_back_key(doc[i], taken[i]);
+  }
 }
 
 }  // namespace grainlab

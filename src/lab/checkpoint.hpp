@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "io/binary_io.hpp"
 #include "lab/stage_state.hpp"
 #include "measure/second_order_work.hpp"
@@ -15,7 +17,20 @@ namespace grainlab {
 
 // Version 3: the run id and the protocol's hash and text first (version 2, without them, is
 // still read).
-constexpr std::uint32_t kRunBlockVersion = 3;
+// Version 4: the run id and the wall-clock seconds moved to the run record beside the file.
+constexpr std::uint32_t kRunBlockVersion = 4;
+
+// The run record beside a checkpoint (step-N.state -> step-N.run.json): what is no function
+// of the run's inputs, the run id and the wall-clock seconds, kept out of the state file so
+// that two identical runs write identical checkpoints. Written before its state file.
+std::string run_record_path(const std::string& checkpoint_file);
+void write_run_record(const std::string& checkpoint_file, const nlohmann::json& record);
+std::optional<nlohmann::json> read_run_record(const std::string& checkpoint_file);
+
+// Removes every `key` of a JSON document (in objects at any depth) and returns them in a
+// document of the same shape; put_back_key restores them.
+nlohmann::json take_key(nlohmann::json& document, const std::string& key);
+void put_back_key(nlohmann::json& document, const nlohmann::json& taken);
 
 void write_stage_state(BinaryWriter& out, const StageState& state);
 StageState read_stage_state(BinaryReader& in);

@@ -282,9 +282,13 @@ void StageRunner::load_model_state(const std::string& path) {
 // the last few kept.
 
 std::string StageRunner::write_checkpoint(std::size_t next_stage, const StageState* runtime) {
+  // Wall-clock seconds and the run id go to the run record beside the checkpoint.
+  nlohmann::json completed = completed_, preparation = preparation_report_;
+  const nlohmann::json record{{"run_id", run_id_},
+                              {"completed_stages", take_key(completed, "wall_seconds")},
+                              {"preparation", take_key(preparation, "wall_seconds")}};
   BinaryWriter w;
   w.pod(kRunBlockVersion);
-  w.str(run_id_);
   w.pod<std::uint64_t>(fnv1a64(protocol_text_.data(), protocol_text_.size()));
   w.str(protocol_text_);
   {
@@ -295,9 +299,9 @@ std::string StageRunner::write_checkpoint(std::size_t next_stage, const StageSta
   w.pod<std::uint64_t>(next_stage);
   w.pod<std::uint8_t>(runtime != nullptr);
   if (runtime) write_stage_state(w, *runtime);
-  w.str(nlohmann::json(completed_).dump());
+  w.str(completed.dump());
   w.str(nlohmann::json(warnings_).dump());
-  w.str(preparation_report_.dump());
+  w.str(preparation.dump());
   w.pod<std::uint8_t>(have_snapshot_);
   write_work_snapshot(w, last_snapshot_);
   {
@@ -318,30 +322,32 @@ std::string StageRunner::write_checkpoint(std::size_t next_stage, const StageSta
   std::error_code ec;
   std::filesystem::create_directories(dir_ + "/checkpoints", ec);
   const std::string path = checkpoint_path(dir_, wing_.model().step);
+  write_run_record(path, record);
   save_state(path, wing_.model(), w.bytes());
   prune_checkpoints(dir_, settings_.checkpoints_kept);
   last_checkpoint_ = Clock::now();
   return path;
 }
 
-std::size_t StageRunner::restore_run_block(const std::vector<char>& block, std::optional<StageState>& runtime) {
+std::size_t StageRunner::restore_run_block(const std::vector<char>& block, const std::optional<nlohmann::json>& record,
+                                           std::optional<StageState>& runtime) {
   BinaryReader r(block.data(), block.size());
   const auto version = r.pod<std::uint32_t>();
-  if (version != kRunBlockVersion && version != 2)
+  if (version != kRunBlockVersion)
     throw std::runtime_error(fmt::format("checkpoint run block version {} is not supported (this grainlab reads "
-                                         "versions 2 and {})", version, kRunBlockVersion));
-  if (version >= 3) {
-    const std::string run_id = r.str();
-    const auto hash = r.pod<std::uint64_t>();
-    const std::string text = r.str();
-    if (!run_id_.empty() && !run_id.empty() && run_id != run_id_)
-      throw ForeignCheckpoint(fmt::format("it belongs to another run (run id {}; manifest.json: {})", run_id, run_id_));
-    if (run_id_.empty()) run_id_ = run_id;
-    if (hash != fnv1a64(protocol_text_.data(), protocol_text_.size()))
-      throw ConfigError(fmt::format("{}/protocol.toml was edited after the run started ({}); resume continues the run "
-                                    "as it was: restore the file, or start a new run with the edited protocol",
-                                    dir_, describe_changes(text, protocol_text_)));
-  }
+                                         "version {})", version, kRunBlockVersion));
+  // The run record beside it says which run wrote it; without one it is no checkpoint of a run.
+  const std::string run_id = record ? record->value("run_id", "") : "";
+  if (!record || (!run_id_.empty() && run_id != run_id_))
+    throw ForeignCheckpoint(record ? fmt::format("it belongs to another run (run id {}; manifest.json: {})", run_id, run_id_)
+                                   : "it belongs to another run (no run record beside it)");
+  if (run_id_.empty()) run_id_ = run_id;
+  const auto hash = r.pod<std::uint64_t>();
+  const std::string text = r.str();
+  if (hash != fnv1a64(protocol_text_.data(), protocol_text_.size()))
+    throw ConfigError(fmt::format("{}/protocol.toml was edited after the run started ({}); resume continues the run "
+                                  "as it was: restore the file, or start a new run with the edited protocol",
+                                  dir_, describe_changes(text, protocol_text_)));
   {
     const std::vector<char> lab = r.vec<char>();
     BinaryReader in(lab.data(), lab.size());
@@ -350,9 +356,12 @@ std::size_t StageRunner::restore_run_block(const std::vector<char>& block, std::
   const auto next_stage = static_cast<std::size_t>(r.pod<std::uint64_t>());
   runtime.reset();
   if (r.pod<std::uint8_t>()) runtime = read_stage_state(r);
-  completed_ = nlohmann::json::parse(r.str()).get<std::vector<nlohmann::json>>();
+  nlohmann::json completed = nlohmann::json::parse(r.str());
+  put_back_key(completed, record->value("completed_stages", nlohmann::json()));
+  completed_ = completed.get<std::vector<nlohmann::json>>();
   warnings_ = nlohmann::json::parse(r.str()).get<std::vector<std::string>>();
   preparation_report_ = nlohmann::json::parse(r.str());
+  put_back_key(preparation_report_, record->value("preparation", nlohmann::json()));
   have_snapshot_ = r.pod<std::uint8_t>() != 0;
   last_snapshot_ = read_work_snapshot(r);
   {
@@ -381,7 +390,7 @@ std::size_t StageRunner::resume_from_checkpoint(std::optional<StageState>& runti
     try {
       std::vector<char> block;
       load_state(file, wing_.model(), block);
-      next_stage = restore_run_block(block, runtime);
+      next_stage = restore_run_block(block, read_run_record(file), runtime);
     } catch (const ConfigError&) {
       throw;  // an edited protocol: every checkpoint would say the same
     } catch (const ForeignCheckpoint& e) {

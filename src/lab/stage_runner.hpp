@@ -91,7 +91,8 @@ class StageRunner {
                       double elapsed_seconds, std::uint64_t steps_this_session);
   void write_summary(double wall_seconds) const;
   nlohmann::json stage_json(const StageResult& r) const;
-  std::size_t restore_run_block(const std::vector<char>& block, std::optional<StageState>& runtime);
+  std::size_t restore_run_block(const std::vector<char>& block, const std::optional<nlohmann::json>& record,
+                                std::optional<StageState>& runtime);
 
   TestWing& wing_;
   RunSettings settings_;

@@ -87,7 +87,8 @@ checkpoint_every = 2500
 
   // A corrupt newest checkpoint is detected and resume falls back to the previous one.
   std::vector<std::string> files;
-  for (const auto& e : std::filesystem::directory_iterator(d + "/whole/checkpoints")) files.push_back(e.path().string());
+  for (const auto& e : std::filesystem::directory_iterator(d + "/whole/checkpoints"))
+    if (e.path().extension() == ".state") files.push_back(e.path().string());  // not the run records
   std::sort(files.begin(), files.end());
   ASSERT_GE(files.size(), 2u);
   // Flip one byte in the middle of the newest checkpoint: the checksum must catch it.
@@ -109,7 +110,8 @@ checkpoint_every = 2500
   EXPECT_NE(text.find(files[files.size() - 2]), std::string::npos) << text;  // resumed from the previous one
   // Truncated: refused with a clear message too (the resumed run above rewrote the checkpoints).
   files.clear();
-  for (const auto& e : std::filesystem::directory_iterator(d + "/whole/checkpoints")) files.push_back(e.path().string());
+  for (const auto& e : std::filesystem::directory_iterator(d + "/whole/checkpoints"))
+    if (e.path().extension() == ".state") files.push_back(e.path().string());  // not the run records
   std::sort(files.begin(), files.end());
   std::filesystem::resize_file(files.back(), 100);
   shell(kBinary + " resume " + d + "/whole > " + log + " 2>&1");

@@ -172,10 +172,12 @@ TEST(Study, InterruptedAndResumedGivesTheSameReport) {
   ASSERT_EQ(shell(kReportScript + kBinary + " study " + study_file() + " -o " + whole + " -j 2 --threads-per-job 1 > " +
                   log + " 2>&1"),
             0);
-  // SIGINT while jobs run: every job stops at a checkpoint, the study exits 3.
-  const int code = shell(kReportScript + "timeout -s INT 6 " + kBinary + " study " + study_file() + " -o " + parts +
-                         " -j 2 --threads-per-job 1 > " + log + " 2>&1");
-  ASSERT_EQ(code, 124) << grainlab::test::read_file(log);  // timeout's code: it had to send the signal
+  // SIGINT once the first test job runs (half a second in): every job stops at a checkpoint,
+  // the study exits 3.
+  const int code = shell("(" + kReportScript + kBinary + " study " + study_file() + " -o " + parts +
+                         " -j 2 --threads-per-job 1 > " + log + " 2>&1 & pid=$!; for i in $(seq 1 1200); do grep -q "
+                         "'started dense-q' " + log + " && break; sleep 0.05; done; sleep 0.5; kill -INT $pid; wait $pid)");
+  ASSERT_EQ(code, 3) << grainlab::test::read_file(log);
   EXPECT_NE(grainlab::test::read_file(log).find("resume with: grainlab study"), std::string::npos);
   ASSERT_EQ(shell(kReportScript + kBinary + " resume " + parts + " > " + log + " 2>&1"), 0)
       << grainlab::test::read_file(log);

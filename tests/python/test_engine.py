@@ -14,7 +14,7 @@ G, NU, RHO = 12e9, 0.15, 2650.0
 
 
 def hertz_impact(effective_mass, effective_radius, effective_youngs, speed):
-    """Hertz's elastic impact (physics.md §9): delta_max, F_max, t_c."""
+    """Hertz's elastic impact (docs/physics.md §9): delta_max, F_max, t_c."""
     delta = (15 * effective_mass * speed**2 / (16 * effective_youngs * math.sqrt(effective_radius))) ** 0.4
     force = 4 / 3 * effective_youngs * math.sqrt(effective_radius) * delta**1.5
     duration = 2.868 * (effective_mass**2 / (effective_radius * effective_youngs**2 * speed)) ** 0.2

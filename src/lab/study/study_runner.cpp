@@ -280,8 +280,8 @@ int StudyRun::run() {
       }
       running_.clear();
       save();
-      fmt::print(stderr, "study interrupted (signal {}): every running job stopped (a test at its checkpoint; a preparation\n"
-                         "without one starts again on resume).\n"
+      fmt::print(stderr, "study interrupted (signal {}): every running job stopped at its checkpoint (a preparation after\n"
+                         "its last finished compaction trial).\n"
                          "resume with: grainlab study {} -o {} --resume\n", signal, spec_.file, dir_);
       return 3;
     }

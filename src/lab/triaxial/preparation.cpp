@@ -366,7 +366,7 @@ nlohmann::json SpecimenPreparation::run() {
   return report;
 }
 
-constexpr std::uint32_t kPreparationCheckpointVersion = 1;
+constexpr std::uint32_t kPreparationCheckpointVersion = 2;  // 2: run id and wall-clock seconds in the run record
 
 void SpecimenPreparation::write_checkpoint(const Simulation& grown, std::uint64_t random_state, std::uint64_t growth_total,
                                            std::size_t best_index, const Simulation* new_best) {
@@ -380,7 +380,6 @@ void SpecimenPreparation::write_checkpoint(const Simulation& grown, std::uint64_
   if (new_best) save_state(preparation_trial_path(run_directory, best_index + 1), *new_best, lab_bytes.bytes());
   BinaryWriter w;
   w.pod(kPreparationCheckpointVersion);
-  w.str(runner_.run_id());
   const std::string& text = runner_.protocol_text();
   w.pod<std::uint64_t>(fnv1a64(text.data(), text.size()));
   w.vec(lab_bytes.bytes());
@@ -389,10 +388,13 @@ void SpecimenPreparation::write_checkpoint(const Simulation& grown, std::uint64_
   w.pod<std::uint64_t>(trials.size());
   for (const PreparationTrial& t : trials) {
     w.pod(t.compaction_friction); w.pod(t.void_ratio_chamber); w.pod(t.void_ratio_interior); w.pod(t.steps);
-    w.pod(t.wall_seconds);
   }
   w.pod<std::uint64_t>(best_index);
   checkpoint = preparation_checkpoint_path(run_directory);
+  // The run id and the trials' wall-clock seconds in the run record (lab/checkpoint.hpp).
+  nlohmann::json trial_seconds = nlohmann::json::array();
+  for (const PreparationTrial& t : trials) trial_seconds.push_back(t.wall_seconds);
+  write_run_record(checkpoint, {{"run_id", runner_.run_id()}, {"trial_wall_seconds", trial_seconds}});
   save_state(checkpoint, grown, w.bytes());
   remove_preparation_checkpoints(run_directory, {checkpoint, preparation_trial_path(run_directory, best_index + 1)});
 }
@@ -405,8 +407,9 @@ bool SpecimenPreparation::load_checkpoint(Saved& saved) {
   BinaryReader r(extra.data(), extra.size());
   if (r.pod<std::uint32_t>() != kPreparationCheckpointVersion)
     throw std::runtime_error(fmt::format("{}: unsupported preparation checkpoint version", path));
-  const std::string run_id = r.str();
-  if (!runner_.run_id().empty() && run_id != runner_.run_id()) {
+  const std::optional<nlohmann::json> record = read_run_record(path);
+  const std::string run_id = record ? record->value("run_id", "") : "";
+  if (!record || (!runner_.run_id().empty() && run_id != runner_.run_id())) {
     fmt::print(stderr, "warning: skipping {}: it belongs to another run (run id {}); preparing from the start\n", path,
                run_id);
     return false;
@@ -424,11 +427,13 @@ bool SpecimenPreparation::load_checkpoint(Saved& saved) {
   saved.random_state = r.pod<std::uint64_t>();
   saved.growth_total = r.pod<std::uint64_t>();
   const auto n = r.pod<std::uint64_t>();
-  if (n > r.remaining() / 40) throw std::runtime_error(fmt::format("{}: corrupt trial count", path));
+  if (n > r.remaining() / 32) throw std::runtime_error(fmt::format("{}: corrupt trial count", path));
   for (std::uint64_t k = 0; k < n; ++k) {
     PreparationTrial t{};
     t.compaction_friction = r.pod<double>(); t.void_ratio_chamber = r.pod<double>();
-    t.void_ratio_interior = r.pod<double>(); t.steps = r.pod<std::uint64_t>(); t.wall_seconds = r.pod<double>();
+    t.void_ratio_interior = r.pod<double>(); t.steps = r.pod<std::uint64_t>();
+    const nlohmann::json& seconds = record->value("trial_wall_seconds", nlohmann::json::array());
+    t.wall_seconds = k < seconds.size() && seconds[k].is_number() ? seconds[k].get<double>() : 0.0;
     saved.trials.push_back(t);
   }
   saved.best_index = static_cast<std::size_t>(r.pod<std::uint64_t>());
