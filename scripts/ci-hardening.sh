@@ -10,14 +10,16 @@ cd "$(dirname "$0")/.."
 FUZZ_SECONDS="${FUZZ_SECONDS:-20}"
 
 echo "== sanitizer build (ASan + UBSan) and test suite"
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+# Without the Python module: an instrumented extension cannot load into an uninstrumented
+# interpreter (the Python tests run in the regular build).
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRAINLAB_PYTHON=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
 cmake --build build-asan -j2
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j2
 
 echo "== fuzzing, ${FUZZ_SECONDS} s per target"
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 -DGRAINLAB_FUZZ=ON \
-  -DGRAINLAB_TESTS=OFF >/dev/null
+  -DGRAINLAB_TESTS=OFF -DGRAINLAB_PYTHON=OFF >/dev/null
 cmake --build build-fuzz -j2 --target fuzz_toml fuzz_state fuzz_packing
 for target in fuzz_toml fuzz_state fuzz_packing; do
   corpus="fuzz/corpus/${target}"

@@ -68,6 +68,12 @@ int TriaxialTest::run() {
   }
   runner_->set_run_identity(new_run_id(), text);
   runner_->write_manifest(0.0);  // the run id from the start; rewritten after preparation and at the end
+  // The lock is held for the call, not for the object's life: a script that keeps the object
+  // (or an exception that refers to it) can resume the run in the same process.
+  struct ReleaseLock {
+    NewRunDirectory& directory;
+    ~ReleaseLock() { directory.lock.reset(); }
+  } release{directory_};
   return prepare_and_run(start, false);
 }
 
