@@ -9,7 +9,7 @@ Reads STUDY_DIR/study.json (the jobs and their times), STUDY_DIR/study.toml (the
 its [[report.groups]] and [report.paper] tables) and every job's summary.json and series.csv
 under STUDY_DIR/runs/. Writes REPORT.md (default STUDY_DIR/report/reproduction.md), its figures
 in a folder beside it (REPORT_figures/, PNG and SVG, drawn by scripts/plot_run.py per group plus
-the eta-e figure with the laboratory band) and report-data.json beside it: every number of
+the eta-e figure with the laboratory band) and REPORT_figures/report-data.json: every number of
 the tables, so that a test can check them against the jobs' summaries. Nothing in the report
 is typed by hand: every number comes from the runs (or, for the paper, from [report.paper]).
 """
@@ -279,7 +279,7 @@ def main(argv):
 
     data = {"study": state.get("title"), "wall_seconds": state.get("wall_seconds"), "specimens": specimens,
             "tests": tests, "instability_lines": lines, "paper": paper}
-    with open(os.path.join(out_dir, "report-data.json"), "w", encoding="utf-8") as f:
+    with open(os.path.join(fig_dir, "report-data.json"), "w", encoding="utf-8") as f:
         json.dump(finite_or_none(data), f, indent=1, allow_nan=False)
         f.write("\n")
 
@@ -371,7 +371,7 @@ def main(argv):
             spread = max(etas) - min(etas) if len(etas) > 1 else math.nan
             L.append(f"| {f['factor']} | spread (walls) | | {fmt(spread)} | | | |")
             data["sensitivity"].append({"factor": f["factor"], "tests": f["tests"], "spread_eta_walls": spread})
-        with open(os.path.join(out_dir, "report-data.json"), "w", encoding="utf-8") as fjson:
+        with open(os.path.join(fig_dir, "report-data.json"), "w", encoding="utf-8") as fjson:
             json.dump(finite_or_none(data), fjson, indent=1, allow_nan=False)
             fjson.write("\n")
     L.append("\n## Figures\n")
@@ -397,7 +397,7 @@ def main(argv):
     os.makedirs(out_dir, exist_ok=True)
     with open(out, "w", encoding="utf-8") as f:
         f.write("\n".join(L))
-    print(f"report {out}, figures in {fig_dir}, data in {os.path.join(out_dir, 'report-data.json')}")
+    print(f"report {out}, figures in {fig_dir}, data in {os.path.join(fig_dir, 'report-data.json')}")
     del eta_e_files
     return 0
 

@@ -115,7 +115,7 @@ TEST(Study, RunsJobsSideBySideAndTheReportHoldsTheJobsNumbers) {
   const std::string test_protocol = grainlab::test::read_file(d + "/jobs/loose-q60.toml");
   EXPECT_NE(test_protocol.find(d + "/runs/prepare-loose/consolidated.state"), std::string::npos) << test_protocol;
 
-  const nlohmann::json report = load(d + "/report/report-data.json");
+  const nlohmann::json report = load(d + "/report/reproduction_figures/report-data.json");
   for (const char* name : {"dense", "loose"}) {
     const nlohmann::json prep = load(d + "/runs/prepare-" + std::string(name) + "/summary.json")["preparation"];
     const nlohmann::json& s = report["specimens"][name];
@@ -181,7 +181,8 @@ TEST(Study, InterruptedAndResumedGivesTheSameReport) {
   EXPECT_NE(grainlab::test::read_file(log).find("resume with: grainlab study"), std::string::npos);
   ASSERT_EQ(shell(kReportScript + kBinary + " resume " + parts + " > " + log + " 2>&1"), 0)
       << grainlab::test::read_file(log);
-  const nlohmann::json a = load(whole + "/report/report-data.json"), b = load(parts + "/report/report-data.json");
+  const nlohmann::json a = load(whole + "/report/reproduction_figures/report-data.json");
+  const nlohmann::json b = load(parts + "/report/reproduction_figures/report-data.json");
   for (std::size_t k = 0; k < a["tests"].size(); ++k) {
     EXPECT_EQ(a["tests"][k]["onset"], b["tests"][k]["onset"]) << k;
     EXPECT_EQ(a["tests"][k]["csd_start"], b["tests"][k]["csd_start"]) << k;
