@@ -82,6 +82,8 @@ add_library(grainlab_lab
   src/lab/triaxial/triaxial_measures.cpp
   src/lab/triaxial/triaxial_wing.cpp
   src/lab/triaxial/preparation.cpp
+  src/lab/triaxial/preparation_checkpoint.cpp
+  src/lab/triaxial/specimen_plan.cpp
   src/lab/triaxial/triaxial_lab.cpp
   src/lab/study/study_spec.cpp
   src/lab/study/study_runner.cpp

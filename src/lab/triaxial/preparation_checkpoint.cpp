@@ -1,0 +1,93 @@
+// The preparation's checkpoint after each compaction trial (docs/runs.md): the grown cloud, the
+// trials so far and the best trial's end state, so that `grainlab resume` continues the search.
+#include "lab/triaxial/preparation.hpp"
+
+#include <filesystem>
+#include <fmt/format.h>
+
+#include "io/state_file.hpp"
+#include "io/toml_reader.hpp"
+#include "lab/checkpoint.hpp"
+
+namespace grainlab {
+
+constexpr std::uint32_t kPreparationCheckpointVersion = 2;  // 2: run id and wall-clock seconds in the run record
+
+void SpecimenPreparation::write_checkpoint(const Simulation& grown, std::uint64_t random_state, std::uint64_t growth_total,
+                                           std::size_t best_index, const Simulation* new_best) {
+  if (run_directory.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(run_directory + "/checkpoints", ec);
+  BinaryWriter lab_bytes;
+  wing_.write_lab_state(lab_bytes);
+  // The best trial's end state first, then the checkpoint that names it, then the older trial
+  // files: a stop at any moment leaves a checkpoint whose best trial file is there.
+  if (new_best) save_state(preparation_trial_path(run_directory, best_index + 1), *new_best, lab_bytes.bytes());
+  BinaryWriter w;
+  w.pod(kPreparationCheckpointVersion);
+  const std::string& text = runner_.protocol_text();
+  w.pod<std::uint64_t>(fnv1a64(text.data(), text.size()));
+  w.vec(lab_bytes.bytes());
+  w.pod(random_state);
+  w.pod(growth_total);
+  w.pod<std::uint64_t>(trials.size());
+  for (const PreparationTrial& t : trials) {
+    w.pod(t.compaction_friction); w.pod(t.void_ratio_chamber); w.pod(t.void_ratio_interior); w.pod(t.steps);
+  }
+  w.pod<std::uint64_t>(best_index);
+  checkpoint = preparation_checkpoint_path(run_directory);
+  // The run id and the trials' wall-clock seconds in the run record (lab/checkpoint.hpp).
+  nlohmann::json trial_seconds = nlohmann::json::array();
+  for (const PreparationTrial& t : trials) trial_seconds.push_back(t.wall_seconds);
+  write_run_record(checkpoint, {{"run_id", runner_.run_id()}, {"trial_wall_seconds", trial_seconds}});
+  save_state(checkpoint, grown, w.bytes());
+  remove_preparation_checkpoints(run_directory, {checkpoint, preparation_trial_path(run_directory, best_index + 1)});
+}
+
+bool SpecimenPreparation::load_checkpoint(Saved& saved) {
+  const std::string path = preparation_checkpoint_path(run_directory);
+  if (run_directory.empty() || !std::filesystem::exists(path)) return false;
+  std::vector<char> extra;
+  load_state(path, sim, extra);
+  BinaryReader r(extra.data(), extra.size());
+  if (r.pod<std::uint32_t>() != kPreparationCheckpointVersion)
+    throw std::runtime_error(fmt::format("{}: unsupported preparation checkpoint version", path));
+  const std::optional<nlohmann::json> record = read_run_record(path);
+  const std::string run_id = record ? record->value("run_id", "") : "";
+  if (!record || (!runner_.run_id().empty() && run_id != runner_.run_id())) {
+    fmt::print(stderr, "warning: skipping {}: it belongs to another run (run id {}); preparing from the start\n", path,
+               run_id);
+    return false;
+  }
+  const std::string& text = runner_.protocol_text();
+  if (r.pod<std::uint64_t>() != fnv1a64(text.data(), text.size()))
+    throw ConfigError(fmt::format("{}/protocol.toml was edited after the run started; resume continues the run as it "
+                                  "was: restore the file, or start a new run with the edited protocol",
+                                  run_directory));
+  {
+    const std::vector<char> lab_bytes = r.vec<char>();
+    BinaryReader in(lab_bytes.data(), lab_bytes.size());
+    wing_.read_lab_state(in);
+  }
+  saved.random_state = r.pod<std::uint64_t>();
+  saved.growth_total = r.pod<std::uint64_t>();
+  const auto n = r.pod<std::uint64_t>();
+  if (n > r.remaining() / 32) throw std::runtime_error(fmt::format("{}: corrupt trial count", path));
+  for (std::uint64_t k = 0; k < n; ++k) {
+    PreparationTrial t{};
+    t.compaction_friction = r.pod<double>(); t.void_ratio_chamber = r.pod<double>();
+    t.void_ratio_interior = r.pod<double>(); t.steps = r.pod<std::uint64_t>();
+    const nlohmann::json& seconds = record->value("trial_wall_seconds", nlohmann::json::array());
+    t.wall_seconds = k < seconds.size() && seconds[k].is_number() ? seconds[k].get<double>() : 0.0;
+    saved.trials.push_back(t);
+  }
+  saved.best_index = static_cast<std::size_t>(r.pod<std::uint64_t>());
+  if (!saved.trials.empty() && saved.best_index >= saved.trials.size())
+    throw std::runtime_error(fmt::format("{}: corrupt best trial index", path));
+  checkpoint = path;  // a stop before the next trial ends resumes from it again
+  if (!quiet_)
+    fmt::print("resuming the preparation from {}: {} compaction trials done\n", path, saved.trials.size());
+  return true;
+}
+
+}  // namespace grainlab
