@@ -51,7 +51,7 @@ class BinaryReader {
     const auto n = pod<std::uint64_t>();
     if (n > (size_ - pos_) / sizeof(T)) throw std::runtime_error("truncated or corrupt state (array length)");
     std::vector<T> v(n);
-    std::memcpy(v.data(), data_ + pos_, n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), data_ + pos_, n * sizeof(T));  // no memcpy from or to null (n = 0)
     pos_ += n * sizeof(T);
     return v;
   }

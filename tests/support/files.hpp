@@ -1,5 +1,7 @@
 #pragma once
 // Temporary files for the tests that write inputs and read outputs.
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -7,9 +9,10 @@
 
 namespace grainlab::test {
 
-// A folder under the system's temporary directory, created if needed.
+// A folder under the system's temporary directory, created if needed, of this process: ctest
+// runs tests in parallel processes, and no two may share files.
 inline std::string temp_folder(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / name;
+  const auto dir = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir.string();
 }
