@@ -266,7 +266,7 @@ def main(argv):
         d = os.path.join(fig_dir, g["name"])
         plot_run.main(members + ["-o", d])
         figures[g["name"]] = d
-    eta_e_files = draw_eta_e(tests, paper, fig_dir)
+    draw_eta_e(tests, paper, fig_dir)
 
     # Instability lines through the origin, per stress measure, over each group and all tests.
     lines = {}
@@ -398,7 +398,6 @@ def main(argv):
     with open(out, "w", encoding="utf-8") as f:
         f.write("\n".join(L))
     print(f"report {out}, figures in {fig_dir}, data in {os.path.join(fig_dir, 'report-data.json')}")
-    del eta_e_files
     return 0
 
 
