@@ -87,6 +87,12 @@ add_library(grainlab_lab
   src/lab/triaxial/triaxial_lab.cpp
   src/lab/study/study_spec.cpp
   src/lab/study/study_runner.cpp
+  src/lab/study/study_files.cpp
+  src/lab/study/study_directory.cpp
+  src/lab/study/study_job.cpp
+  src/lab/study/study_status.cpp
+  src/lab/study/slurm_settings.cpp
+  src/lab/study/slurm_submit.cpp
 )
 target_link_libraries(grainlab_lab PUBLIC grainlab_measure grainlab_io)
 
@@ -156,6 +162,18 @@ if(GRAINLAB_TESTS)
   add_dependencies(grainlab_tests grainlab)
   include(GoogleTest)
   gtest_discover_tests(grainlab_tests DISCOVERY_TIMEOUT 60)
+  # tests/cluster: `grainlab study --slurm` against a real one-node Slurm, which the fixture
+  # `slurm` starts (scripts/slurm-local.sh, as root) and stops after.
+  option(GRAINLAB_SLURM_TESTS "Test the Slurm submission against a local Slurm" ON)
+  if(GRAINLAB_SLURM_TESTS)
+    add_test(NAME slurm_start COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/slurm-local.sh start)
+    add_test(NAME slurm_stop COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/slurm-local.sh stop)
+    add_test(NAME slurm_study COMMAND /usr/bin/python3 -m pytest -q -s -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/cluster)
+    set_tests_properties(slurm_start PROPERTIES FIXTURES_SETUP slurm)
+    set_tests_properties(slurm_stop PROPERTIES FIXTURES_CLEANUP slurm)
+    set_tests_properties(slurm_study PROPERTIES FIXTURES_REQUIRED slurm TIMEOUT 900 ENVIRONMENT
+      "GRAINLAB_BINARY=$<TARGET_FILE:grainlab>;GRAINLAB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  endif()
   if(GRAINLAB_PYTHON)
     # tests/python (pytest): the module from the build tree, the CLI for the byte-for-byte
     # comparison; no cache written into the source tree.

@@ -12,7 +12,7 @@ FUZZ_SECONDS="${FUZZ_SECONDS:-20}"
 echo "== sanitizer build (ASan + UBSan) and test suite"
 # Without the Python module: an instrumented extension cannot load into an uninstrumented
 # interpreter (the Python tests run in the regular build).
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRAINLAB_PYTHON=OFF \
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRAINLAB_PYTHON=OFF -DGRAINLAB_SLURM_TESTS=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
 cmake --build build-asan -j2
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j2

@@ -10,5 +10,6 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   python3 python3-matplotlib python3-numpy python3-pytest python3-dev pybind11-dev python3-pybind11 \
-  clang-14 libclang-rt-14-dev >/dev/null
+  clang-14 libclang-rt-14-dev \
+  slurm-wlm slurmdbd munge mariadb-server >/dev/null
 echo "grainlab: dependencies installed"

@@ -19,6 +19,8 @@
 #include "io/run_output.hpp"
 #include "io/scene_loader.hpp"
 #include "io/toml_reader.hpp"
+#include "lab/study/slurm_submit.hpp"
+#include "lab/study/study_job.hpp"
 #include "lab/study/study_runner.hpp"
 #include "lab/triaxial/preparation.hpp"
 #include "lab/triaxial/protocol.hpp"
@@ -277,9 +279,11 @@ int main(int argc, char** argv) {
   StudyRunOptions study_options;
   long long study_particles = 0;
   auto* study_cmd = app.add_subcommand("study", "run a parameter study: prepare its specimens, run its tests side by "
-                                                "side, write the report (docs/study-reference.md)");
-  study_cmd->add_option("study", study_file, "study file (TOML)")->required();
-  study_cmd->add_option("-o,--output", study_dir, "study directory")->required();
+                                                "side, write the report (docs/study-reference.md); --slurm: on a Slurm "
+                                                "cluster (docs/cluster.md)");
+  study_cmd->add_option("study", study_file, "study file (TOML); with --status, --job or --report-only: the study "
+                                             "directory")->required();
+  study_cmd->add_option("-o,--output", study_dir, "study directory");
   study_cmd->add_option("-j,--jobs", study_options.study.jobs, "jobs side by side (default 1)")
       ->check(CLI::Range(1, 256));
   study_cmd->add_option("--threads-per-job", study_options.study.threads_per_job,
@@ -292,6 +296,30 @@ int main(int argc, char** argv) {
                         "where to write the report (default STUDY_DIR/report/reproduction.md; figures beside it)");
   study_cmd->add_option("--progress-seconds", study_options.progress_seconds, "seconds between status lines")
       ->check(CLI::PositiveNumber);
+  bool study_status = false, study_report_only = false, study_slurm = false;
+  std::string study_job;
+  SlurmOverrides slurm;
+  study_cmd->add_flag("--status", study_status, "show each job's state, Slurm job and progress (STUDY is the directory)");
+  study_cmd->add_option("--job", study_job, "run one job of the study in the foreground (what a cluster's job script "
+                                            "runs; STUDY is the directory)");
+  study_cmd->add_flag("--report-only", study_report_only, "write the report of a finished study (STUDY is the directory)");
+  study_cmd->add_flag("--slurm", study_slurm, "submit the jobs to Slurm with their dependencies, and return");
+  auto text_option = [&](const char* name, std::optional<std::string>& to, const char* help) {
+    study_cmd->add_option_function<std::string>(name, [&to](const std::string& v) { to = v; }, help);
+  };
+  auto int_option = [&](const char* name, std::optional<int>& to, const char* help, int lo, int hi) {
+    study_cmd->add_option_function<int>(name, [&to](int v) { to = v; }, help)->check(CLI::Range(lo, hi));
+  };
+  text_option("--partition", slurm.partition, "Slurm partition (over [slurm] partition)");
+  text_option("--account", slurm.account, "Slurm account (over [slurm] account)");
+  text_option("--time-limit", slurm.time_limit, "Slurm time limit of each job, e.g. 4:00:00 (over [slurm] time_limit)");
+  int_option("--cpus-per-job", slurm.cpus_per_job, "cpus (and threads) of each job (over [slurm] cpus_per_job)", 1, 4096);
+  int_option("--signal-seconds", slurm.signal_seconds,
+             "seconds before the time limit at which a job checkpoints and is requeued (over [slurm] signal_seconds)", 10,
+             86400);
+  int_option("--max-restarts", slurm.max_restarts, "requeues of one job at most (over [slurm] max_restarts)", 0, 10000);
+  study_cmd->add_option("--sbatch-line", slurm.sbatch_lines, "a further sbatch option for every job, e.g. --mem=8G "
+                                                            "(repeatable; after [slurm] sbatch_lines)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -309,7 +337,20 @@ int main(int argc, char** argv) {
     if (bench_cmd->parsed()) return bench(bench_options);
     if (study_cmd->parsed()) {
       if (study_particles > 0) study_options.study.particles = study_particles;
+      if (study_status) return print_study_status(study_file);
+      if (!study_job.empty()) return run_study_job(study_file, study_job);
       study_options.report_script = script_path("GRAINLAB_REPORT_SCRIPT", "study_report.py");
+      if (study_report_only) return report_study(study_file, study_options);
+      if (study_dir.empty()) throw ConfigError("grainlab study FILE needs the study directory: -o DIR");
+      if (study_slurm) {
+        SlurmSubmission submission;
+        submission.study = study_options.study;
+        submission.overrides = slurm;
+        submission.resume = study_options.resume;
+        submission.report_script = study_options.report_script;
+        submission.report_path = study_options.report_path;
+        return submit_study_to_slurm(study_file, study_dir, submission);
+      }
       return run_study(study_file, study_dir, study_options);
     }
     if (resume_cmd->parsed() && is_study_directory(resume_dir)) {

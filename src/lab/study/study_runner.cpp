@@ -1,26 +1,24 @@
 #include "lab/study/study_runner.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/file.h>
+#include <signal.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "io/toml_reader.hpp"
+#include "lab/study/study_directory.hpp"
+#include "lab/study/study_files.hpp"
+#include "lab/study/study_job.hpp"
 #include "util/interrupt.hpp"
-
-extern char** environ;
 
 namespace grainlab {
 
@@ -30,82 +28,6 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw std::runtime_error(fmt::format("cannot write {}", tmp));
-  }
-  fs::rename(tmp, path);
-}
-
-std::string duration_text(double seconds) {
-  if (!(seconds >= 0) || seconds > 1e8) return "n/a";
-  const auto s = static_cast<long long>(seconds + 0.5);
-  if (s < 60) return fmt::format("{}s", s);
-  if (s < 3600) return fmt::format("{}m{:02d}s", s / 60, s % 60);
-  return fmt::format("{}h{:02d}m", s / 3600, (s % 3600) / 60);
-}
-
-// The last non-empty line of a log (a job's progress line).
-std::string last_line(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) return "";
-  const std::streamoff size = in.tellg();
-  const std::streamoff from = std::max<std::streamoff>(0, size - 4096);
-  in.seekg(from);
-  std::string tail((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  for (char& c : tail)
-    if (c == '\r') c = '\n';
-  while (!tail.empty() && tail.back() == '\n') tail.pop_back();
-  const auto at = tail.rfind('\n');
-  std::string line = at == std::string::npos ? tail : tail.substr(at + 1);
-  if (line.size() > 150) line = line.substr(0, 147) + "...";
-  return line;
-}
-
-std::string self_executable() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot find the grainlab executable (/proc/self/exe)");
-  return p.string();
-}
-
-// Starts `argv` with stdout and stderr appended to `log`.
-pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  std::vector<std::string> copy = args;
-  std::vector<char*> argv;
-  for (auto& a : copy) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int e = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (e != 0) throw std::runtime_error(fmt::format("cannot start {}: {}", argv[0], std::strerror(e)));
-  return pid;
-}
-
-// An advisory lock on the study directory for the life of the process.
-void lock_study_directory(const std::string& dir) {
-  const std::string path = dir + "/study.lock";
-  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
-  if (fd < 0) throw std::runtime_error(fmt::format("cannot open {}: {}", path, std::strerror(errno)));
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0)
-    throw std::runtime_error(fmt::format("{} is in use by another grainlab study process", dir));
-  // Kept open (and locked) until the process exits.
-}
 
 struct JobState {
   std::string status = "pending";  // pending, running, done, failed, interrupted, blocked
@@ -164,15 +86,7 @@ class StudyRun {
 
 void StudyRun::start(std::size_t k) {
   const StudyJob& job = spec_.jobs[k];
-  const std::string run = run_dir(k);
-  std::vector<std::string> args;
-  std::error_code ec;
-  if (fs::exists(run + "/checkpoints", ec) && !fs::is_empty(run + "/checkpoints", ec)) {
-    args = {self_, "resume", run};
-  } else {
-    fs::remove_all(run, ec);  // the study's own directory of a job that never reached a checkpoint
-    args = {self_, "run", dir_ + "/jobs/" + job.name + ".toml", "-o", run};
-  }
+  const std::vector<std::string> args = study_job_command(dir_, job, self_);
   {
     std::ofstream log(log_path(k), std::ios::app);
     log << fmt::format("=== grainlab study: {} {} ({})\n", args[1], job.name, job_kind_name(job.kind));
@@ -193,7 +107,7 @@ void StudyRun::finished(const Running& r, int code) {
     if (code == 0) fmt::print("study: {} finished ({})\n", spec_.jobs[r.job].name, duration_text(s.wall_seconds));
     else if (code != 3)
       fmt::print(stderr, "study: {} failed (exit {}); its log: {}\n  {}\n", spec_.jobs[r.job].name, code,
-                 log_path(r.job), last_line(log_path(r.job)));
+                 log_path(r.job), last_log_line(log_path(r.job)));
   }
   std::fflush(stdout);
   // A failed job does not start its dependants.
@@ -203,23 +117,17 @@ void StudyRun::finished(const Running& r, int code) {
 }
 
 void StudyRun::save() const {
-  nlohmann::json j = stored_;
-  j["wall_seconds"] = previous_wall_ + seconds_since(start_);
-  j["jobs"] = nlohmann::json::array();
-  for (std::size_t k = 0; k < spec_.jobs.size(); ++k) {
-    const StudyJob& job = spec_.jobs[k];
-    j["jobs"].push_back({{"name", job.name},
-                         {"kind", job_kind_name(job.kind)},
-                         {"specimen", job.specimen},
-                         {"depends_on", job.depends_on >= 0 ? nlohmann::json(spec_.jobs[job.depends_on].name) : nlohmann::json()},
-                         {"held_q_kPa", job.kind == StudyJob::Kind::test ? nlohmann::json(job.held_q_kPa) : nlohmann::json()},
-                         {"status", states_[k].status},
-                         {"exit_code", states_[k].exit_code},
-                         {"wall_seconds", states_[k].wall_seconds},
-                         {"sessions", states_[k].sessions},
-                         {"run_directory", "runs/" + job.name}});
-  }
-  write_file_atomically(dir_ + "/study.json", j.dump(2) + "\n");
+  update_study_state(dir_, [&](nlohmann::json& j) {
+    j["wall_seconds"] = previous_wall_ + seconds_since(start_);
+    for (auto& entry : j["jobs"]) {
+      const int k = index_of(entry.value("name", ""));
+      if (k < 0) continue;
+      entry["status"] = states_[k].status;
+      entry["exit_code"] = states_[k].exit_code;
+      entry["wall_seconds"] = states_[k].wall_seconds;
+      entry["sessions"] = states_[k].sessions;
+    }
+  });
 }
 
 void StudyRun::print_status() const {
@@ -247,23 +155,13 @@ void StudyRun::print_status() const {
              count["blocked"] ? fmt::format(", {} blocked", count["blocked"]) : "",
              duration_text(previous_wall_ + seconds_since(start_)), known ? duration_text(remaining / slots) : "n/a");
   for (const Running& r : running_)
-    fmt::print("  {:<24} {}\n", spec_.jobs[r.job].name, last_line(log_path(r.job)));
+    fmt::print("  {:<24} {}\n", spec_.jobs[r.job].name, last_log_line(log_path(r.job)));
   std::fflush(stdout);
 }
 
 int StudyRun::write_report() const {
   if (options_.report_script.empty()) return 0;
-  std::vector<std::string> args{"/usr/bin/python3", options_.report_script, dir_};
-  if (!options_.report_path.empty()) args.insert(args.end(), {"-o", options_.report_path});
-  std::fflush(stdout);
-  const pid_t pid = spawn_logged(args, dir_ + "/logs/report.log");
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) return 1;
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  if (code != 0) fmt::print(stderr, "study: the report failed (exit {}); see {}/logs/report.log\n", code, dir_);
-  else if (!options_.quiet) fmt::print("study: report {}\n", options_.report_path.empty() ? dir_ + "/report/reproduction.md" : options_.report_path);
-  return code == 0 ? 0 : 1;
+  return write_study_report(dir_, options_.report_script, options_.report_path, options_.quiet);
 }
 
 int StudyRun::run() {
@@ -330,57 +228,46 @@ int StudyRun::run() {
 
 }  // namespace
 
-bool is_study_directory(const std::string& directory) { return fs::is_regular_file(directory + "/study.json"); }
+int write_study_report(const std::string& dir, const std::string& script, const std::string& report_path, bool quiet) {
+  std::vector<std::string> args{"/usr/bin/python3", script, dir};
+  if (!report_path.empty()) args.insert(args.end(), {"-o", report_path});
+  std::fflush(stdout);
+  const int code = wait_for_exit(spawn_logged(args, dir + "/logs/report.log"));
+  if (code != 0) fmt::print(stderr, "study: the report failed (exit {}); see {}/logs/report.log\n", code, dir);
+  else if (!quiet) fmt::print("study: report {}\n", report_path.empty() ? dir + "/report/reproduction.md" : report_path);
+  return code == 0 ? 0 : 1;
+}
+
+int report_study(const std::string& directory, const StudyRunOptions& options) {
+  if (!is_study_directory(directory)) throw ConfigError(fmt::format("{}: no study here (no study.json)", directory));
+  const std::string dir = std::filesystem::absolute(directory).lexically_normal().string();
+  std::vector<std::string> unfinished;
+  update_study_state(dir, [&](nlohmann::json& s) {
+    double first = 0.0, last = 0.0;
+    for (const auto& j : s["jobs"]) {
+      if (j.value("status", "") != "done") unfinished.push_back(j.value("name", ""));
+      if (!j.contains("started_at") || !j.contains("finished_at")) continue;
+      const double a = j["started_at"], b = j["finished_at"];
+      first = first == 0.0 ? a : std::min(first, a);
+      last = std::max(last, b);
+    }
+    // A study run by a cluster: its wall-clock time from its first job's start to its last one's end.
+    if (s.value("scheduler", "local") == "slurm" && last > first) s["wall_seconds"] = last - first;
+  });
+  if (!unfinished.empty())
+    throw std::runtime_error(fmt::format("{}: not every job has finished ({}); no report", directory, fmt::join(unfinished, ", ")));
+  return write_study_report(dir, options.report_script, options.report_path, options.quiet);
+}
 
 int run_study(const std::string& file, const std::string& directory, StudyRunOptions options) {
-  std::error_code ec;
-  fs::create_directories(directory, ec);
-  if (ec) throw std::runtime_error(fmt::format("cannot create study directory {}: {}", directory, ec.message()));
-  const std::string dir = fs::absolute(directory).lexically_normal().string();
-  lock_study_directory(dir);
-  const bool exists = is_study_directory(dir);
-  if (exists && !options.resume)
-    throw ConfigError(fmt::format("{} already holds a study: continue it with 'grainlab study {} -o {} --resume' "
-                                  "(or 'grainlab resume {}'), or choose another directory", directory, file, directory,
-                                  directory));
-  if (!exists && options.resume) throw ConfigError(fmt::format("{}: no study to resume (no study.json)", directory));
-  nlohmann::json stored;
-  if (exists) {
-    stored = nlohmann::json::parse(read_file(dir + "/study.json"));
-    // The study as it was started: the same variant, size and threads.
-    const nlohmann::json& o = stored.at("options");
-    options.study.variant = o.value("variant", "");
-    options.study.particles = o.at("particles").is_null() ? std::nullopt : std::optional<long long>(o.at("particles").get<long long>());
-    options.study.threads_per_job = o.value("threads_per_job", 0);
-    if (options.study.jobs <= 0) options.study.jobs = o.value("jobs", 1);
-  }
-  if (options.study.jobs <= 0) options.study.jobs = 1;
-  if (options.study.threads_per_job <= 0)
-    options.study.threads_per_job = std::max(1u, std::thread::hardware_concurrency() / static_cast<unsigned>(options.study.jobs));
-  const StudySpec spec = load_study(file, options.study, dir);
-  for (const char* sub : {"jobs", "logs", "runs"}) fs::create_directories(dir + "/" + sub);
-  for (const StudyJob& job : spec.jobs) {
-    const std::string path = dir + "/jobs/" + job.name + ".toml";
-    if (exists && fs::exists(path) && read_file(path) != job.protocol_text)
-      throw ConfigError(fmt::format("{}: job '{}' differs from the one this study started with ({}); a resumed study "
-                                    "must run the same jobs: restore the study file or start a new directory",
-                                    file, job.name, path));
-    if (!exists || !fs::exists(path)) write_file_atomically(path, job.protocol_text);
-  }
-  if (!exists) {
-    fs::copy_file(file, dir + "/study.toml", fs::copy_options::overwrite_existing);
-    stored["study_file"] = fs::absolute(file).string();
-    stored["title"] = spec.title;
-    stored["options"] = {{"variant", options.study.variant},
-                         {"particles", options.study.particles ? nlohmann::json(*options.study.particles) : nlohmann::json()},
-                         {"threads_per_job", options.study.threads_per_job},
-                         {"jobs", options.study.jobs}};
-  }
+  const OpenedStudy opened = open_study(file, directory, options.study, options.resume, "local");
+  options.study = opened.options;
   if (!options.quiet)
-    fmt::print("study {}: {} jobs ({} side by side, {} threads each) in {}\n", spec.title.empty() ? file : spec.title,
-               spec.jobs.size(), options.study.jobs, options.study.threads_per_job, dir);
+    fmt::print("study {}: {} jobs ({} side by side, {} threads each) in {}\n",
+               opened.spec.title.empty() ? file : opened.spec.title, opened.spec.jobs.size(), options.study.jobs,
+               options.study.threads_per_job, opened.directory);
   std::fflush(stdout);
-  StudyRun run(spec, dir, options, stored);
+  StudyRun run(opened.spec, opened.directory, options, read_study_state(opened.directory));
   return run.run();
 }
 

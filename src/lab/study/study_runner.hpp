@@ -1,14 +1,12 @@
 #pragma once
 // `grainlab study`: runs a study's jobs (lab/study/study_spec.hpp) side by side, each as its
 // own `grainlab run` process with its own run directory, log and threads; tests start when
-// their specimen is prepared. The study directory holds:
-//   study.toml        the study file as given      study.json   each job's state and times
-//   jobs/NAME.toml    each job's protocol            runs/NAME/   each job's run directory
-//   logs/NAME.log     each job's console output      report/      the report and its figures
+// their specimen is prepared, in the study directory of lab/study/study_directory.hpp.
 // Ctrl-C or SIGTERM stops every job at a checkpoint; `--resume` (or `grainlab resume DIR`)
 // continues unfinished jobs from their checkpoints and skips finished ones.
 #include <string>
 
+#include "lab/study/study_directory.hpp"
 #include "lab/study/study_spec.hpp"
 
 namespace grainlab {
@@ -22,12 +20,20 @@ struct StudyRunOptions {
   bool quiet = false;
 };
 
+// Runs the report generator (scripts/study_report.py) on a finished study: 0 written, 1 failed
+// (its output in DIR/logs/report.log).
+int write_study_report(const std::string& study_dir, const std::string& script, const std::string& report_path,
+                       bool quiet);
+
+// `grainlab study DIR --report-only`: the report of a study whose jobs have all finished
+// (here or on a cluster: then the study's wall-clock time is its first job's start to its last
+// job's end).
+int report_study(const std::string& study_dir, const StudyRunOptions& options);
+
 // Returns the exit code: 0 all jobs finished and the report written, 1 a job failed, 3
 // interrupted (resumable).
 int run_study(const std::string& file, const std::string& directory, StudyRunOptions options);
 
-// True when `directory` holds a study (study.json).
-bool is_study_directory(const std::string& directory);
 // Resumes the study in `directory` with the study options it was started with (jobs side by
 // side: options.study.jobs if > 0, else as before); the report options are taken from `options`.
 int resume_study(const std::string& directory, StudyRunOptions options);

@@ -39,6 +39,30 @@ void check_name(const std::string& study, const std::string& key, const std::str
                                   study, key, name));
 }
 
+SlurmSettings read_slurm_settings(TableReader& t) {
+  SlurmSettings s;
+  s.partition = t.string("partition", "");
+  s.account = t.string("account", "");
+  s.time_limit = t.string("time_limit", "");
+  if (!s.time_limit.empty() && !slurm_time_limit_minutes(s.time_limit))
+    t.fail("time_limit", fmt::format("'{}' is not a Slurm time limit (minutes, hours:minutes:seconds, "
+                                     "days-hours:minutes:seconds, ...)", s.time_limit));
+  s.cpus_per_job = static_cast<int>(t.integer_in("cpus_per_job", 1, 1, 4096));
+  s.signal_seconds = static_cast<int>(t.integer_in("signal_seconds", 300, 10, 86400));
+  s.max_restarts = static_cast<int>(t.integer_in("max_restarts", 20, 0, 10000));
+  if (const toml::array* lines = t.raw()["sbatch_lines"].as_array()) {
+    for (const auto& line : *lines) {
+      const auto text = line.value<std::string>();
+      if (!text || text->empty() || (*text)[0] != '-' || text->find_first_of("\n\r") != std::string::npos)
+        t.fail("sbatch_lines", "every entry is one sbatch option as text, e.g. \"--mem=8G\"");
+      s.sbatch_lines.push_back(*text);
+    }
+    t.mark_used("sbatch_lines");
+  }
+  t.reject_unknown_keys();
+  return s;
+}
+
 }  // namespace
 
 StudySpec load_study(const std::string& file, const StudyOptions& options, const std::string& directory) {
@@ -58,6 +82,7 @@ StudySpec load_study(const std::string& file, const StudyOptions& options, const
     study.title = t->string("title", "");
     t->reject_unknown_keys();
   }
+  if (auto t = reader.table("slurm")) study.slurm = read_slurm_settings(*t);
   const toml::table* protocol = root["protocol"].as_table();
   if (!protocol) reader.fail("protocol", "missing [protocol]: the keys every job shares (see docs/study-reference.md)");
   toml::table base = *protocol;

@@ -9,6 +9,8 @@
 
 #include <toml++/toml.h>
 
+#include "lab/study/slurm_settings.hpp"
+
 namespace grainlab {
 
 struct StudyOptions {
@@ -31,6 +33,7 @@ struct StudySpec {
   std::string file;
   std::string title;
   std::vector<StudyJob> jobs;  // preparations first, in file order, then the tests
+  SlurmSettings slurm;         // [slurm]: how the jobs go to a Slurm cluster (--slurm)
 };
 
 // Reads and validates a study; `directory` is where its jobs will run (test protocols start

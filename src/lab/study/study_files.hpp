@@ -1,0 +1,46 @@
+#pragma once
+// What the study's runners share: its files (read, written atomically, the last line of a
+// log, the job status file study.json under a lock) and its processes (grainlab itself, a
+// child whose output goes to a log).
+#include <sys/types.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace grainlab {
+
+std::string read_text_file(const std::string& path);
+// Written to PATH.tmp, then renamed: a reader sees the old file or the new one, never a part.
+void write_file_atomically(const std::string& path, const std::string& text);
+// The last non-empty line of a log (a job's progress line), at most 150 characters.
+std::string last_log_line(const std::string& path);
+// "42s", "3m05s", "2h10m"; "n/a" when unknown.
+std::string duration_text(double seconds);
+// Seconds since the epoch (the start and end stamps of jobs run by a cluster).
+double epoch_seconds();
+
+// This grainlab executable (/proc/self/exe): the study runs its jobs with the same build.
+std::string self_executable();
+// Starts `args` with stdout and stderr appended to `log`.
+pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log);
+// Runs `args` (searched on PATH) to its end: its exit code (127 when it cannot start) and its
+// standard output; its standard error goes to ours.
+struct CommandResult { int exit_code; std::string output; };
+CommandResult run_captured(const std::vector<std::string>& args);
+// Waits for `pid`; its exit code, or 128 + the signal that ended it.
+int wait_for_exit(pid_t pid);
+
+// study.json, read and changed under an exclusive lock (study.json.lock) so that jobs run by a
+// cluster, each its own process, update their own entries without losing the others'.
+void update_study_state(const std::string& study_dir, const std::function<void(nlohmann::json&)>& change);
+nlohmann::json read_study_state(const std::string& study_dir);
+
+// The study directory's advisory lock (study.lock), held for the life of the process:
+// exclusive for a local study run, shared for one job of a study run by a cluster. Throws
+// when another process still holds it in the other mode after `wait_seconds`.
+void lock_study_directory(const std::string& study_dir, bool exclusive, double wait_seconds = 0.0);
+
+}  // namespace grainlab

@@ -1,0 +1,126 @@
+#include "lab/study/study_job.hpp"
+
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <optional>
+#include <thread>
+
+#include "io/toml_reader.hpp"
+#include "lab/study/study_files.hpp"
+#include "util/interrupt.hpp"
+
+namespace grainlab {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> study_job_command(const std::string& study_dir, const StudyJob& job, const std::string& self) {
+  const std::string run = study_dir + "/runs/" + job.name;
+  std::error_code ec;
+  if (fs::exists(run + "/checkpoints", ec) && !fs::is_empty(run + "/checkpoints", ec)) return {self, "resume", run};
+  fs::remove_all(run, ec);
+  return {self, "run", study_dir + "/jobs/" + job.name + ".toml", "-o", run};
+}
+
+StudySpec load_started_study(const std::string& study_dir) {
+  const nlohmann::json state = read_study_state(study_dir);
+  const nlohmann::json& o = state.at("options");
+  StudyOptions options;
+  options.variant = o.value("variant", "");
+  if (!o.at("particles").is_null()) options.particles = o.at("particles").get<long long>();
+  options.threads_per_job = o.value("threads_per_job", 0);
+  options.jobs = o.value("jobs", 1);
+  return load_study(study_dir + "/study.toml", options, study_dir);
+}
+
+namespace {
+
+nlohmann::json* job_entry(nlohmann::json& state, const std::string& name) {
+  if (!state.contains("jobs")) return nullptr;
+  for (auto& j : state["jobs"])
+    if (j.value("name", "") == name) return &j;
+  return nullptr;
+}
+
+}  // namespace
+
+int run_study_job(const std::string& directory, const std::string& name) {
+  const std::string dir = fs::absolute(directory).lexically_normal().string();
+  if (!fs::is_regular_file(dir + "/study.json")) throw ConfigError(fmt::format("{}: no study here (no study.json)", directory));
+  // A job that Slurm starts while its submission is still submitting the others waits for it.
+  lock_study_directory(dir, /*exclusive=*/false, /*wait_seconds=*/120.0);
+  const StudySpec spec = load_started_study(dir);
+  const StudyJob* job = nullptr;
+  for (const StudyJob& j : spec.jobs)
+    if (j.name == name) job = &j;
+  if (!job) throw ConfigError(fmt::format("{}: the study has no job named '{}'", directory, name));
+  nlohmann::json state = read_study_state(dir);
+  if (const nlohmann::json* entry = job_entry(state, name); entry && entry->value("status", "") == "done") {
+    fmt::print("study job {}: already done\n", name);
+    return 0;
+  }
+  if (job->depends_on >= 0) {
+    const std::string& specimen_job = spec.jobs[job->depends_on].name;
+    const nlohmann::json* entry = job_entry(state, specimen_job);
+    if (!entry || entry->value("status", "") != "done")
+      throw std::runtime_error(fmt::format("study job {}: its specimen ({}) is not prepared", name, specimen_job));
+  }
+
+  const std::string log = dir + "/logs/" + name + ".log";
+  const std::vector<std::string> args = study_job_command(dir, *job, self_executable());
+  const char* cluster_job = std::getenv("SLURM_JOB_ID");
+  {
+    std::ofstream out(log, std::ios::app);
+    out << fmt::format("=== grainlab study: {} {} ({}){}\n", args[1], name, job_kind_name(job->kind),
+                       cluster_job ? fmt::format(", Slurm job {}", cluster_job) : "");
+  }
+  const double started = epoch_seconds();
+  update_study_state(dir, [&](nlohmann::json& s) {
+    if (nlohmann::json* e = job_entry(s, name)) {
+      (*e)["status"] = "running";
+      (*e)["sessions"] = e->value("sessions", 0) + 1;
+      if (!e->contains("started_at") || (*e)["started_at"].is_null()) (*e)["started_at"] = started;
+      if (cluster_job) (*e)["slurm_job_id"] = cluster_job;
+    }
+  });
+  fmt::print("study job {}: {} ({})\n", name, args[1] == "resume" ? "resumed from its checkpoint" : "started", log);
+  std::fflush(stdout);
+
+  const pid_t pid = spawn_logged(args, log);
+  bool passed_on = false;
+  int code = -1;
+  for (;;) {
+    int status = 0;
+    const pid_t done = waitpid(pid, &status, WNOHANG);
+    if (done == pid) {
+      code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      break;
+    }
+    if (!passed_on && interrupt_signal().load() != 0) {
+      ::kill(pid, SIGTERM);  // the job finishes its step, writes its checkpoint and exits 3
+      passed_on = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const double finished = epoch_seconds();
+  const std::string status = code == 0 ? "done" : code == 3 ? "interrupted" : "failed";
+  update_study_state(dir, [&](nlohmann::json& s) {
+    if (nlohmann::json* e = job_entry(s, name)) {
+      (*e)["status"] = status;
+      (*e)["exit_code"] = code;
+      (*e)["wall_seconds"] = e->value("wall_seconds", 0.0) + (finished - started);
+      (*e)["finished_at"] = finished;
+    }
+  });
+  if (code == 0) fmt::print("study job {}: done ({})\n", name, duration_text(finished - started));
+  else if (code == 3) fmt::print("study job {}: stopped at its checkpoint; run it again to resume\n", name);
+  else fmt::print(stderr, "study job {}: failed (exit {}); its log: {}\n  {}\n", name, code, log, last_log_line(log));
+  return code;
+}
+
+}  // namespace grainlab

@@ -1,0 +1,27 @@
+#pragma once
+// One job of a study, run in the foreground: what a cluster's job script runs
+// (`grainlab study DIR --job NAME`, lab/study/slurm_submit.hpp). The job's own run directory,
+// log and protocol are the ones the local runner uses; its entry in study.json is updated under
+// the study.json lock, so jobs running side by side on a cluster never lose each other's.
+#include <string>
+#include <vector>
+
+#include "lab/study/study_spec.hpp"
+
+namespace grainlab {
+
+// The command that runs (or resumes, where it has a checkpoint) a job of the study in
+// `study_dir` with the grainlab executable `self`. A run directory that never reached a
+// checkpoint is the study's own and is removed first.
+std::vector<std::string> study_job_command(const std::string& study_dir, const StudyJob& job, const std::string& self);
+
+// The study as it was started in `study_dir` (its copy of the study file, its variant, size
+// and threads).
+StudySpec load_started_study(const std::string& study_dir);
+
+// Runs job `name` of the study in `study_dir` to its end. SIGINT/SIGTERM are passed on: the
+// job stops at its checkpoint. Returns the job's exit code (0 done, 3 interrupted and
+// resumable, else failed); 0 at once for a job already done.
+int run_study_job(const std::string& study_dir, const std::string& name);
+
+}  // namespace grainlab
