@@ -151,6 +151,15 @@ TEST(Study, RunsJobsSideBySideAndTheReportHoldsTheJobsNumbers) {
   EXPECT_TRUE(std::filesystem::is_regular_file(d + "/report/reproduction_figures/dense/q_p.png"));
   EXPECT_TRUE(std::filesystem::is_regular_file(d + "/report/reproduction_figures/eta_e_instability.svg"));
 
+  // --status lists every job done; --report-only writes the same report again.
+  ASSERT_EQ(shell(kBinary + " study " + d + " --status > " + log + " 2>&1"), 0);
+  EXPECT_NE(grainlab::test::read_file(log).find("5 of 5 jobs done"), std::string::npos) << grainlab::test::read_file(log);
+  ASSERT_EQ(shell(kReportScript + kBinary + " study " + d + " --report-only > " + log + " 2>&1"), 0)
+      << grainlab::test::read_file(log);
+  const nlohmann::json again = load(d + "/report/reproduction_figures/report-data.json");
+  EXPECT_EQ(again["tests"], report["tests"]);
+  EXPECT_EQ(again["instability_lines"], report["instability_lines"]);
+
   // The directory holds a study: a second start is refused (use --resume); a changed study
   // cannot resume it.
   EXPECT_EQ(shell(kReportScript + kBinary + " study " + study_file() + " -o " + d + " > " + log + " 2>&1"), 2);
