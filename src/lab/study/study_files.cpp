@@ -74,19 +74,29 @@ std::string self_executable() {
   return p.string();
 }
 
+namespace {
+
+// Starts `args` with the file actions given; search_path: look the program up on PATH.
+int spawn(const std::vector<std::string>& args, posix_spawn_file_actions_t& actions, bool search_path, pid_t& pid) {
+  std::vector<std::string> copy = args;
+  std::vector<char*> argv;
+  for (auto& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const int e = (search_path ? posix_spawnp : posix_spawn)(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return e;
+}
+
+}  // namespace
+
 pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  std::vector<std::string> copy = args;
-  std::vector<char*> argv;
-  for (auto& a : copy) argv.push_back(a.data());
-  argv.push_back(nullptr);
   pid_t pid = 0;
-  const int e = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (e != 0) throw std::runtime_error(fmt::format("cannot start {}: {}", argv[0], std::strerror(e)));
+  const int e = spawn(args, actions, false, pid);
+  if (e != 0) throw std::runtime_error(fmt::format("cannot start {}: {}", args.at(0), std::strerror(e)));
   return pid;
 }
 
@@ -98,13 +108,8 @@ CommandResult run_captured(const std::vector<std::string>& args) {
   posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], 1);
   posix_spawn_file_actions_addclose(&actions, pipe_fds[0]);
   posix_spawn_file_actions_addclose(&actions, pipe_fds[1]);
-  std::vector<std::string> copy = args;
-  std::vector<char*> argv;
-  for (auto& a : copy) argv.push_back(a.data());
-  argv.push_back(nullptr);
   pid_t pid = 0;
-  const int e = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
+  const int e = spawn(args, actions, true, pid);
   ::close(pipe_fds[1]);
   if (e != 0) {
     ::close(pipe_fds[0]);
