@@ -145,6 +145,7 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
   Vec3* __restrict deferred_force = deferred.force_on_j.data();
   Vec3* __restrict deferred_torque = deferred.torque_j.data();
   const PeriodicBox box = list.periodic_box.value_or(PeriodicBox{});
+  const bool deforming = box.deforming();
   const std::size_t block = list.block_size;
   const ContactProperties uniform = table.pair.empty() ? ContactProperties{} : table.pair.front();
 
@@ -177,7 +178,11 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
         const std::uint32_t i = pair_first[k], j = partner[k];
         const Vec3 l = branch_vector<Periodic>(p, i, j, box);
         b.branch_x[m] = l.x, b.branch_y[m] = l.y, b.branch_z[m] = l.z;
-        const Vec3 dv = p.velocity[j] - p.velocity[i];
+        Vec3 dv = p.velocity[j] - p.velocity[i];
+        // Velocities are relative to the cell's homogeneous flow: add the flow's L l
+        // (docs/physics.md §13.1). A fixed cell skips it (results as without the term).
+        if constexpr (Periodic)
+          if (deforming) dv += box.flow_velocity(l);
         b.dv_x[m] = dv.x, b.dv_y[m] = dv.y, b.dv_z[m] = dv.z;
         const Vec3 wi = p.spin[i], wj = p.spin[j];
         b.wi_x[m] = wi.x, b.wi_y[m] = wi.y, b.wi_z[m] = wi.z;
@@ -247,12 +252,16 @@ void evaluate(const Particles& particles, const ContactPropertyTable& table, con
               PairContactResults& out, int threads) {
   const ParticleView p(particles);
   const PeriodicBox box = list.periodic_box.value_or(PeriodicBox{});
+  const bool deforming = box.deforming();
   for_each_index(particles.size(), threads, [&](std::size_t i) {
     for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
       const std::uint32_t j = list.partner[k];
       PairKinematics c;
-      if (!contact_kinematics(branch_vector<Periodic>(p, i, j, box), p.radius[i], p.radius[j], p.velocity[j] - p.velocity[i],
-                              p.spin[i], p.spin[j], p.mass[i], p.mass[j], 0.0, c)) {
+      const Vec3 l = branch_vector<Periodic>(p, i, j, box);
+      Vec3 dv = p.velocity[j] - p.velocity[i];
+      if constexpr (Periodic)
+        if (deforming) dv += box.flow_velocity(l);  // as in accumulate()
+      if (!contact_kinematics(l, p.radius[i], p.radius[j], dv, p.spin[i], p.spin[j], p.mass[i], p.mass[j], 0.0, c)) {
         out.touching[k] = 0;
         out.force_on_j[k] = out.torque_i[k] = out.torque_j[k] = Vec3{};
         out.overlap[k] = out.normal_force[k] = out.normal_stiffness[k] = 0.0;

@@ -184,11 +184,35 @@ void Simulation::compute_forces() {
 }
 
 bool Simulation::integrate() {
+  if (settings.periodic && settings.periodic->deforming()) return integrate_in_deforming_cell();
   // The displacement check of the Verlet list (some particle moved
-  // more than skin/2 since the last build) in the same pass.
+  // more than skin/2 since the last build) in the same pass. A cell that deformed since the
+  // build and now stands still: one rebuild in the new cell.
+  const bool cell_changed = settings.periodic && !(settings.periodic->length() == neighbors.cell_length_at_build);
   return integrate_leapfrog(particles, settings.time_step, settings.local_damping, settings.gravity,
                             settings.periodic ? &*settings.periodic : nullptr, neighbors.position_at_build,
-                            0.5 * settings.skin, settings.threads);
+                            0.5 * settings.skin, settings.threads) || cell_changed;
+}
+
+// The cell and the particles move with the homogeneous flow (docs/physics.md §13.1). Verlet
+// check (§13.2): a pair outside the list at the build (|l| >= R_i + R_j + skin) cannot touch
+// while 2 u_max <= skin - (1 - lambda_min) (2 R_max + skin), u the displacement relative to the
+// flow since the build and lambda_min the smallest edge ratio (now / at the build).
+bool Simulation::integrate_in_deforming_cell() {
+  PeriodicBox& box = *settings.periodic;
+  const double dt = settings.time_step;
+  const PeriodicBox next = box.deformed(dt);
+  double shrink = 0.0;
+  for (int k = 0; k < 3; ++k)
+    if (neighbors.cell_length_at_build[k] > 0.0)
+      shrink = std::max(shrink, 1.0 - next.length()[k] / neighbors.cell_length_at_build[k]);
+  const double allowed = 0.5 * (settings.skin - shrink * neighbors.max_cutoff);
+  const bool rebuild = integrate_leapfrog_in_deforming_cell(particles, dt, settings.local_damping, settings.gravity, box,
+                                                            neighbors.position_at_build, neighbors.cell_length_at_build,
+                                                            allowed, settings.threads);
+  box = next;
+  neighbors.periodic_box = box;  // branch vectors and the flow velocity of the new cell
+  return rebuild;
 }
 
 // One step, t -> t + dt. On entry the forces F(t) of the configuration x(t) are known (from

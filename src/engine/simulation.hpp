@@ -35,7 +35,10 @@ struct Settings {
   // in cache, and array indices stay the input order.
   std::uint64_t sort_every = 1000;
   // Optional cuboid periodic cell: contacts across its faces (minimum image), positions
-  // wrapped into [lo, hi) every step. Walls and periodic axes should not be combined.
+  // wrapped into [lo, hi) every step. Walls and periodic axes should not be combined. With a
+  // velocity gradient the cell deforms every step and carries the particles with it;
+  // velocities are then relative to that homogeneous flow (docs/physics.md §13.1). A boundary
+  // control sets the gradient between steps, as it sets wall velocities.
   std::optional<PeriodicBox> periodic;
 };
 
@@ -129,6 +132,7 @@ class Simulation {
   void compute_wall_forces();
   void evaluate_forces();  // pair, applied and wall forces, with the tables as they are
   bool integrate();  // true when the neighbour list must be rebuilt
+  bool integrate_in_deforming_cell();  // the same in a cell with a velocity gradient
   bool initialized_ = false;
 
   // Model changes (see initialize()). check_model() throws std::invalid_argument for a material

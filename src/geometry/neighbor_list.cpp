@@ -194,6 +194,9 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
   cross_start = std::move(new_cross_start);
   cross_slot = std::move(new_cross_slot);
   position_at_build = position;
+  cell_length_at_build = box ? box->length() : Vec3{};
+  max_cutoff = skin;
+  for (const double r : radius) max_cutoff = std::max(max_cutoff, 2.0 * r + skin);
   ++build_count;
 }
 

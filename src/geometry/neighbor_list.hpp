@@ -41,9 +41,14 @@ struct NeighborList {
   std::vector<Vec3> position_at_build;
   double skin = 0.0;
   std::uint64_t build_count = 0;
-  // The periodic cell of the last build (none: open space). Pair branch vectors and the
-  // displacement check use its minimum image.
+  // The periodic cell (none: open space): that of the last build, kept current by the step
+  // while the cell deforms (engine/simulation.cpp). Pair branch vectors and the displacement
+  // check use its minimum image; the pair loop adds its flow velocity (docs/physics.md §13.1).
   std::optional<PeriodicBox> periodic_box;
+  // For the rebuild check in a deforming cell (docs/physics.md §13.2): the cell's edges at the
+  // last build and the largest cutoff then, 2 R_max + skin.
+  Vec3 cell_length_at_build{0, 0, 0};
+  double max_cutoff = 0.0;
 
   std::size_t pair_count() const { return partner.size(); }
   std::size_t block_count() const { return block_first_cross.empty() ? 0 : block_first_cross.size() - 1; }

@@ -31,9 +31,12 @@ void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravi
 namespace {
 // The update of every particle; with Check, also whether some particle now lies more than
 // sqrt(limit2) from `reference` (an OR over particles: the same answer for any thread count).
-template <bool Check>
+// With Affine (a deforming cell, docs/physics.md §13.1) the position is first carried with the
+// homogeneous flow, x <- lo + (x - lo) stretch, and the reference with the flow since the build,
+// lo + (reference - lo) reference_stretch; `box` is then the cell after this step.
+template <bool Check, bool Affine = false>
 bool leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const PeriodicBox* box, const Vec3* reference,
-              double limit2, int threads) {
+              double limit2, int threads, Vec3 stretch = {}, Vec3 reference_stretch = {}) {
   const std::size_t n = p.size();
   // Raw pointers captured by value: the loop body then keeps them in registers instead of
   // reloading every std::vector's data pointer after each store.
@@ -70,10 +73,10 @@ bool leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const 
     }
     velocity[i] = v;
     spin[i] = w;
-    const Vec3 x = position[i] + dt * v;
+    const Vec3 x = (Affine ? cell.affine_image(position[i], stretch) : position[i]) + dt * v;
     position[i] = wrap ? cell.wrap(x) : x;
     if constexpr (Check) {
-      const Vec3 d = position[i] - reference[i];
+      const Vec3 d = position[i] - (Affine ? cell.affine_image(reference[i], reference_stretch) : reference[i]);
       return norm2(wrap ? cell.minimum_image(d) : d) > limit2;
     }
     return false;
@@ -102,6 +105,22 @@ bool integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravi
     return true;
   }
   return leapfrog<true>(p, dt, alpha, gravity, box, reference.data(), max_displacement * max_displacement, threads);
+}
+
+bool integrate_leapfrog_in_deforming_cell(Particles& p, double dt, double alpha, const Vec3& gravity,
+                                          const PeriodicBox& box, const std::vector<Vec3>& reference,
+                                          const Vec3& reference_length, double max_displacement, int threads) {
+  const PeriodicBox next = box.deformed(dt);
+  const Vec3 stretch = box.step_stretch(dt);
+  const Vec3 next_length = next.length();
+  const Vec3 reference_stretch{next_length.x / reference_length.x, next_length.y / reference_length.y,
+                               next_length.z / reference_length.z};
+  if (reference.size() != p.size() || !(max_displacement > 0.0)) {
+    leapfrog<false, true>(p, dt, alpha, gravity, &next, nullptr, 0.0, threads, stretch, reference_stretch);
+    return true;
+  }
+  return leapfrog<true, true>(p, dt, alpha, gravity, &next, reference.data(), max_displacement * max_displacement,
+                              threads, stretch, reference_stretch);
 }
 
 }  // namespace grainlab

@@ -22,5 +22,15 @@ void integrate_leapfrog(Particles& particles, double dt, double local_damping, c
 bool integrate_leapfrog(Particles& particles, double dt, double local_damping, const Vec3& gravity,
                         const PeriodicBox* box, const std::vector<Vec3>& reference, double max_displacement,
                         int threads);
+// The same in a cell deforming with its velocity gradient (docs/physics.md §13.1): velocities
+// are those relative to the homogeneous flow, and the flow carries every position,
+//   x(t+dt) = lo + (x(t) - lo)(1 + dt L_kk) + dt v(t+dt/2),
+// wrapped into box.deformed(dt) (the caller then adopts that cell). The rebuild check measures
+// the displacement relative to the flow: from the reference carried by the flow since it was
+// taken (the cell's edges after this step over `reference_length`, the edges then, per axis).
+// max_displacement <= 0: true.
+bool integrate_leapfrog_in_deforming_cell(Particles& particles, double dt, double local_damping, const Vec3& gravity,
+                                          const PeriodicBox& box, const std::vector<Vec3>& reference,
+                                          const Vec3& reference_length, double max_displacement, int threads);
 
 }  // namespace grainlab

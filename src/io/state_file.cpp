@@ -109,6 +109,7 @@ void save_state(const std::string& path, const Simulation& sim, const std::vecto
     w.pod(sim.settings.periodic->lo);
     w.pod(sim.settings.periodic->hi);
     for (bool axis : sim.settings.periodic->periodic) w.pod<std::uint8_t>(axis);
+    w.pod(sim.settings.periodic->velocity_gradient);  // version 3
   }
   w.pod(sim.settings.sort_every);
   w.pod(sim.time);
@@ -172,8 +173,9 @@ void load_state(const std::string& path, Simulation& sim, std::vector<char>& ext
     BinaryReader r(bytes.data(), bytes.size() - 8);
     for (std::size_t i = 0; i < sizeof(kMagic); ++i) r.pod<char>();
     const auto version = r.pod<std::uint32_t>();
-    if (version != kStateFormatVersion)
-      fail(fmt::format("format version {} is not supported (this grainlab reads version {})", version, kStateFormatVersion));
+    if (version != kStateFormatVersion && version != 2)
+      fail(fmt::format("format version {} is not supported (this grainlab reads versions 2 and {})", version,
+                       kStateFormatVersion));
     sim = Simulation{};
     sim.settings.time_step = r.pod<double>();
     sim.settings.local_damping = r.pod<double>();
@@ -186,6 +188,7 @@ void load_state(const std::string& path, Simulation& sim, std::vector<char>& ext
       box.lo = r.pod<Vec3>();
       box.hi = r.pod<Vec3>();
       for (bool& axis : box.periodic) axis = r.pod<std::uint8_t>() != 0;
+      if (version >= 3) box.velocity_gradient = r.pod<Vec3>();  // version 2: a fixed cell
       sim.settings.periodic = box;
     }
     sim.settings.sort_every = r.pod<std::uint64_t>();

@@ -11,8 +11,9 @@
 namespace grainlab {
 
 // Version 2: records written field by field (version 1 wrote structs with padding bytes), the
-// periodic cell and the sort schedule.
-constexpr std::uint32_t kStateFormatVersion = 2;
+// periodic cell and the sort schedule. Version 3: the periodic cell's velocity gradient
+// (docs/physics.md §13.1). Version 2 files are still read (a fixed cell).
+constexpr std::uint32_t kStateFormatVersion = 3;
 
 void save_state(const std::string& path, const Simulation& sim, const std::vector<char>& extra);
 // Rebuilds `sim` exactly as it was saved; throws std::runtime_error on a corrupt, truncated

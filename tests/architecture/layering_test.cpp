@@ -309,10 +309,10 @@ TEST(Citations, EveryCitedSectionOfThePhysicsNotesIsAHeadingThere) {
   const std::vector<TextFile> made_up = {
       {"src/a.hpp", "// (docs/" + kNotes + " §1.3–§1.4) and (" + kNotes + " §6.2), " + kNotes + "\n// docs/" + kNotes +
                         " §99.1\n"},
-      {"docs/b.md", "see [" + kNotes + " §10](" + kNotes + "), or docs/" + kNotes + " §1, §13 step 2\n"}};
+      {"docs/b.md", "see [" + kNotes + " §10](" + kNotes + "), or docs/" + kNotes + " §1, §99 step 2\n"}};
   const std::vector<std::string> expected = {"src/a.hpp:1: " + kNotes + " without docs/",
                                              "src/a.hpp:2: §99.1 is no heading of the notes",
-                                             "docs/b.md:1: §13 is no heading of the notes"};
+                                             "docs/b.md:1: §99 is no heading of the notes"};
   EXPECT_EQ(citation_problems(made_up, sections), expected);
 }
 
