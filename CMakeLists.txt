@@ -33,7 +33,7 @@ find_package(OpenMP REQUIRED)
 #   engine  = util, geometry, model, contact, walls, integrate, control, engine
 #   measure = measurements over the engine's contact view
 #   io      = TOML reading, scenes, state files, CSV/JSON/VTK outputs, packings
-#   lab     = the stage runner and the test wings (lab/triaxial/)
+#   lab     = the stage runner and the test wings (lab/triaxial/, lab/periodic/)
 #   bench   = the standard performance workload
 add_library(grainlab_engine
   src/geometry/neighbor_list.cpp
@@ -77,6 +77,7 @@ add_library(grainlab_lab
   src/lab/stop_conditions.cpp
   src/lab/checkpoint.cpp
   src/lab/stage_runner.cpp
+  src/lab/friction_search.cpp
   src/lab/triaxial/protocol.cpp
   src/lab/triaxial/cell_drive.cpp
   src/lab/triaxial/triaxial_measures.cpp
@@ -85,6 +86,11 @@ add_library(grainlab_lab
   src/lab/triaxial/preparation_checkpoint.cpp
   src/lab/triaxial/specimen_plan.cpp
   src/lab/triaxial/triaxial_lab.cpp
+  src/lab/periodic/cell_stress.cpp
+  src/lab/periodic/cell_drive.cpp
+  src/lab/periodic/cell_measures.cpp
+  src/lab/periodic/cell_wing.cpp
+  src/lab/periodic/cell_preparation.cpp
   src/lab/study/study_spec.cpp
   src/lab/study/study_runner.cpp
 )

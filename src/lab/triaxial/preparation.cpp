@@ -11,6 +11,7 @@
 #include "io/state_file.hpp"
 #include "io/toml_reader.hpp"
 #include "lab/checkpoint.hpp"
+#include "lab/friction_search.hpp"
 #include "measure/anisotropy.hpp"
 #include "util/interrupt.hpp"
 
@@ -184,54 +185,11 @@ nlohmann::json SpecimenPreparation::run() {
     if (!replayed) write_checkpoint(grown, random_state, growth_total, best_index, better ? &best : nullptr);
     return e_of(t);
   };
-  if (!s.target_void_ratio) {
-    trial(s.compaction_friction.value_or(spec_.grain.friction));
-  } else {
-    const double target = *s.target_void_ratio, tol = s.void_ratio_tolerance;
-    double mu_lo = 0.0, mu_hi = spec_.grain.friction;
-    double e_lo = trial(mu_lo);  // densest this preparer reaches
-    if (target < e_lo - tol && s.densest_if_unreachable) {
-      // As dense as this preparer makes it: the frictionless compaction, said in the report.
-      report["target_not_reached"] = fmt::format("e0 = {} is denser than the densest specimen ({:.4f}); the densest is used",
-                                                 target, e_lo);
-      if (!quiet_) fmt::print("  {}\n", report["target_not_reached"].get<std::string>());
-    } else if (std::abs(e_lo - target) > tol) {
-      if (target < e_lo)
-        throw ConfigError(fmt::format(
-            "{}: key 'specimen.target_void_ratio': e0 = {} is not reachable: the densest specimen (frictionless "
-            "compaction) has e = {:.4f} ({} void ratio) at p'0 = {} kPa",
-            spec_.file, target, e_lo, s.target_is_interior ? "interior" : "chamber", s.confining_stress / kPa));
-      double e_hi = trial(mu_hi);  // loosest: compaction at the test friction
-      if (std::abs(e_hi - target) > tol) {
-        if (target > e_hi)
-          throw ConfigError(fmt::format(
-              "{}: key 'specimen.target_void_ratio': e0 = {} is not reachable: the loosest specimen (compaction at the "
-              "test friction {}) has e = {:.4f} at p'0 = {} kPa",
-              spec_.file, target, mu_hi, e_hi, s.confining_stress / kPa));
-        // Regula falsi (Illinois variant) on e(mu) = target.
-        int side = 0;
-        bool reached = false;
-        while (static_cast<int>(trials.size()) < s.max_trials) {
-          const double mu = mu_lo + (target - e_lo) * (mu_hi - mu_lo) / (e_hi - e_lo);
-          const double e = trial(mu);
-          if (std::abs(e - target) <= tol) { reached = true; break; }
-          if (e < target) {
-            mu_lo = mu, e_lo = e;
-            if (side == -1) e_hi = target + 0.5 * (e_hi - target);
-            side = -1;
-          } else {
-            mu_hi = mu, e_hi = e;
-            if (side == 1) e_lo = target + 0.5 * (e_lo - target);
-            side = 1;
-          }
-        }
-        if (!reached)
-          throw ConfigError(fmt::format(
-              "{}: key 'specimen.target_void_ratio': e0 = {} not reached within max_trials = {} (closest e = {:.4f} "
-              "at compaction friction {:.4f}); raise specimen.max_trials or void_ratio_tolerance",
-              spec_.file, target, s.max_trials, e_of(best_trial), best_trial.compaction_friction));
-      }
-    }
+  const std::string note = search_compaction_friction(
+      spec_, trial, [&] { return std::pair<double, double>{e_of(best_trial), best_trial.compaction_friction}; });
+  if (!note.empty()) {
+    report["target_not_reached"] = note;
+    if (!quiet_) fmt::print("  {}\n", note);
   }
   sim = std::move(best);
   lab.reference_height = lab.cell.height(sim);

@@ -217,7 +217,12 @@ ProtocolSpec load_protocol(const std::string& file) {
   if (has_specimen == has_start)
     root.fail(has_start ? "start" : "specimen", "give exactly one of [specimen] (prepare a new one) or [start] (saved state)");
   const double max_stress = p.grain.shear_modulus;
+  auto read_boundary = [&](TableReader& t) {
+    p.boundary = t.choice("boundary", {"rigid_walls", "periodic"}, "rigid_walls") == "periodic" ? Boundary::periodic
+                                                                                                : Boundary::rigid_walls;
+  };
   if (auto t = root.table("specimen")) {
+    read_boundary(*t);
     p.specimen = read_specimen(*t, max_stress);
   }
   if (auto t = root.table("compaction_servo")) p.preparation_servo = read_servo(*t, p.preparation_servo);
@@ -225,11 +230,20 @@ ProtocolSpec load_protocol(const std::string& file) {
     p.start_state = t->string("state");
     if (p.start_state.empty()) t->fail("state", "must name a state file");
     p.start_state_location = t->location("state");
+    read_boundary(*t);
     t->reject_unknown_keys();
   }
   std::size_t index = 0;
   auto stage_tables = root.tables("stages");
   for (auto& st : stage_tables) p.stages.push_back(read_stage(st, index++, max_stress));
+  // W2^P (the instability criterion) pairs particle positions across a window; in the periodic
+  // cell they wrap and the cell deforms, which it does not yet account for.
+  if (p.boundary == Boundary::periodic)
+    for (std::size_t k = 0; k < p.stages.size(); ++k)
+      if (p.stages[k].stop.instability)
+        if (auto stop = stage_tables[k].table("stop"))
+          stop->fail("instability", "is not available in the periodic cell yet (W2^P there needs the cell's minimum "
+                                    "image and flow); use q_below_fraction or axial_strain");
   for (std::size_t k = 0; k < p.stages.size(); ++k)
     for (std::size_t j = 0; j < k && !p.stages[k].save_state.empty(); ++j)
       if (p.stages[j].save_state == p.stages[k].save_state)

@@ -1,5 +1,5 @@
 #pragma once
-// A triaxial test protocol (the cylinder wing): material, specimen (or a saved state to start from), servo and
+// A triaxial test protocol (the cylinder or the periodic-cell wing): material, specimen (or a saved state to start from), servo and
 // output settings, and an ordered list of stages with stop conditions. Read from TOML; every
 // key is documented in docs/protocol-reference.md.
 #include <optional>
@@ -36,8 +36,13 @@ struct SpecimenSpec {
   double compaction_damping = 0.7;          // local damping while compacting (PFC's default 0.7); the test value after
 };
 
+// The specimen's boundary: the rigid-wall cylinder (lab/triaxial/) or the deformable periodic
+// cell (lab/periodic/, docs/physics.md §13). Key `boundary` of [specimen] or [start].
+enum class Boundary { rigid_walls, periodic };
+
 struct ProtocolSpec {
   std::string file;
+  Boundary boundary = Boundary::rigid_walls;
   Material grain, wall;
   double time_step_factor = 0.25;           // x Rayleigh step of the smallest particle
   double local_damping = 0.1;               // the paper's value

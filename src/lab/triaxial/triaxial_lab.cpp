@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "lab/checkpoint.hpp"
+#include "lab/periodic/cell_preparation.hpp"
 #include "lab/triaxial/preparation.hpp"
 #include "util/interrupt.hpp"
 
@@ -28,15 +29,26 @@ std::string read_text(const std::string& path) {
 TriaxialTest::TriaxialTest(ProtocolSpec spec, std::string output_directory)
     : spec_(std::make_unique<ProtocolSpec>(std::move(spec))),
       dir_(std::move(output_directory)),
-      wing_(std::make_unique<TriaxialWing>(*spec_)),
-      runner_(std::make_unique<StageRunner>(*wing_, spec_->run, dir_, spec_->file)) {}
+      wing_(spec_->boundary == Boundary::rigid_walls ? std::make_unique<TriaxialWing>(*spec_) : nullptr),
+      cell_(spec_->boundary == Boundary::periodic ? std::make_unique<PeriodicCellWing>(*spec_) : nullptr),
+      runner_(std::make_unique<StageRunner>(wing(), spec_->run, dir_, spec_->file)) {}
+
+const TriaxialWing& TriaxialTest::cylinder() const {
+  if (!wing_) throw std::logic_error("TriaxialTest: the protocol's boundary is the periodic cell, not the cylinder");
+  return *wing_;
+}
+
+const PeriodicCellWing& TriaxialTest::cell() const {
+  if (!cell_) throw std::logic_error("TriaxialTest: the protocol's boundary is the cylinder, not the periodic cell");
+  return *cell_;
+}
 
 TriaxialTest::~TriaxialTest() = default;
 TriaxialTest::TriaxialTest(TriaxialTest&&) noexcept = default;
 
 void TriaxialTest::load_start_state(const std::string& path) {
   runner_->load_model_state(path);
-  wing_->sim.settings.threads = spec_->run.threads;
+  sim().settings.threads = spec_->run.threads;
 }
 
 int TriaxialTest::run() {
@@ -78,7 +90,17 @@ int TriaxialTest::run() {
 }
 
 int TriaxialTest::prepare_and_run(Clock::time_point start, bool resume_preparation) {
-  if (spec_->specimen) {
+  if (spec_->specimen && cell_) {
+    CellPreparation preparation(*spec_, *cell_, *runner_, quiet);
+    try {
+      runner_->set_preparation_report(preparation.run());
+    } catch (...) {
+      trials_ = preparation.trials;
+      throw;
+    }
+    trials_ = preparation.trials;
+    runner_->save_model_state(dir_ + "/consolidated.state");
+  } else if (spec_->specimen) {
     SpecimenPreparation preparation(*spec_, *wing_, *runner_, quiet);
     preparation.run_directory = dir_;
     preparation.resume = resume_preparation;
@@ -136,7 +158,7 @@ int TriaxialTest::resume(const std::string& directory, bool quiet) {
     return test.prepare_and_run(start, true);
   std::optional<StageState> runtime;
   const std::size_t next_stage = runner.resume_from_checkpoint(runtime);
-  test.wing_->sim.settings.threads = test.spec_->run.threads;
+  test.sim().settings.threads = test.spec_->run.threads;
   return runner.run_stages(test.spec_->stages, test.spec_->stage_control(), next_stage, runtime ? &*runtime : nullptr,
                            start);
 }

@@ -1,7 +1,8 @@
 #pragma once
-// A triaxial test protocol, run end to end: the cylinder wing on the stage runner. Prepares a
-// specimen (or loads a saved state), then runs the stages in order, writing series.csv,
-// summary.json, manifest.json, checkpoints and the saved states of one run directory.
+// A triaxial test protocol, run end to end: the cylinder wing or the periodic-cell wing (the
+// protocol's `boundary`) on the stage runner. Prepares a specimen (or loads a saved state), then
+// runs the stages in order, writing series.csv, summary.json, manifest.json, checkpoints and the
+// saved states of one run directory.
 #include <functional>
 #include <memory>
 #include <string>
@@ -9,6 +10,7 @@
 
 #include "io/run_directory.hpp"
 #include "lab/stage_runner.hpp"
+#include "lab/periodic/cell_wing.hpp"
 #include "lab/triaxial/preparation.hpp"
 #include "lab/triaxial/protocol.hpp"
 #include "lab/triaxial/triaxial_wing.hpp"
@@ -46,9 +48,13 @@ class TriaxialTest {
   const std::string& output_directory() const { return dir_; }
   const ProtocolSpec& protocol() const { return *spec_; }
   const std::vector<PreparationTrial>& trials() const { return trials_; }
-  TriaxialMeasures measure() const { return wing_->measure(); }
-  Simulation& sim() { return wing_->sim; }
-  const LabState& lab() const { return wing_->lab; }
+  // The cylinder's measures and lab state (std::logic_error in the periodic cell).
+  TriaxialMeasures measure() const { return cylinder().measure(); }
+  const LabState& lab() const { return cylinder().lab; }
+  // The periodic cell's (std::logic_error with the cylinder).
+  CellMeasures cell_measure() const { return cell().measure(); }
+  const CellLabState& cell_lab() const { return cell().lab; }
+  Simulation& sim() { return wing().model(); }
   const std::vector<StageResult>& stage_results() const { return runner_->stage_results(); }
   bool quiet = false;      // no progress lines (tests)
   bool overwrite = false;  // run(): remove an earlier run's files from the output directory first
@@ -56,8 +62,13 @@ class TriaxialTest {
  private:
   std::unique_ptr<ProtocolSpec> spec_;  // stable address: the wing refers to it
   std::string dir_;
+  // One of the two, by the protocol's boundary.
   std::unique_ptr<TriaxialWing> wing_;
+  std::unique_ptr<PeriodicCellWing> cell_;
   std::unique_ptr<StageRunner> runner_;
+  TestWing& wing() const { return wing_ ? static_cast<TestWing&>(*wing_) : *cell_; }
+  const TriaxialWing& cylinder() const;
+  const PeriodicCellWing& cell() const;
   // From the preparation (or the start state) on: the stages, their records. `resume_preparation`:
   // the preparation continues from its checkpoint.
   int prepare_and_run(Clock::time_point start, bool resume_preparation);

@@ -1,0 +1,22 @@
+#pragma once
+// The friction search of a specimen preparation (docs/physics.md §4.2), shared by every
+// boundary: compactions to p'0 at different grain frictions until the void ratio reached is
+// within the tolerance of the target e0 — the frictionless compaction first (the densest), then
+// the test friction (the loosest), then regula falsi (Illinois variant) on e(mu) = e0.
+#include <functional>
+#include <string>
+
+#include "lab/triaxial/protocol.hpp"
+
+namespace grainlab {
+
+// `trial(mu)`: one compaction at friction mu, returns the void ratio it reached (the one the
+// target refers to); `closest()`: {void ratio, friction} of the best trial so far (messages).
+// Without a target, one trial at specimen.compaction_friction (default: the test friction).
+// Returns a note when the target is denser than the densest specimen and
+// specimen.densest_if_unreachable is set (the densest is used), "" otherwise; throws ConfigError
+// for an unreachable target or when max_trials are spent.
+std::string search_compaction_friction(const ProtocolSpec& spec, const std::function<double(double)>& trial,
+                                       const std::function<std::pair<double, double>()>& closest);
+
+}  // namespace grainlab

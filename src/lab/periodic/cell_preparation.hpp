@@ -1,0 +1,38 @@
+#pragma once
+// Specimen preparation in the periodic cell (docs/physics.md §13.5): the particle sizes of the
+// cylinder's plan (the same grading draw), a random non-overlapping gas in a cubic cell, then
+// isotropic compaction to p'0 by the cell's servo at a compaction friction — the same friction
+// search for a target e0 (lab/friction_search) — and re-equilibration at the test friction.
+// No wall layer: the cell's void ratio is the specimen's, chamber and interior alike.
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "lab/periodic/cell_wing.hpp"
+#include "lab/stage_runner.hpp"
+#include "lab/triaxial/preparation.hpp"
+
+namespace grainlab {
+
+// Solid fraction of the random gas the compaction starts from (random sequential addition
+// places spheres without overlap up to about 0.38).
+inline constexpr double kCellGasSolidFraction = 0.3;
+
+class CellPreparation {
+ public:
+  CellPreparation(const ProtocolSpec& spec, PeriodicCellWing& wing, StageRunner& runner, bool quiet);
+  // Prepares the wing's model and lab state; returns the preparation report (summary.json).
+  nlohmann::json run();
+  std::vector<PreparationTrial> trials;
+
+ private:
+  void place_gas(const std::vector<double>& diameters, double edge, Random& random);
+  PreparationTrial compaction_trial(const Simulation& gas, double friction, Simulation& out);
+  const ProtocolSpec& spec_;
+  PeriodicCellWing& wing_;
+  StageRunner& runner_;
+  Simulation& sim;
+  bool quiet_;
+};
+
+}  // namespace grainlab

@@ -1,0 +1,183 @@
+#include "lab/periodic/cell_wing.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <stdexcept>
+
+#include "lab/periodic/cell_drive.hpp"
+#include "measure/anisotropy.hpp"
+
+namespace grainlab {
+
+namespace {
+
+constexpr double kPa = 1e3;
+
+constexpr const char* kSeriesHeader =
+    "time_s,step,stage,stage_index,axial_strain,lateral_strain_x,lateral_strain_y,volumetric_strain,stage_axial_strain,"
+    "void_ratio,length_x_m,length_y_m,length_z_m,"
+    "sxx_contacts_kPa,syy_contacts_kPa,szz_contacts_kPa,sxy_contacts_kPa,sxz_contacts_kPa,syz_contacts_kPa,"
+    "p_contacts_kPa,q_contacts_kPa,eta_contacts,velocity_gradient_x_per_s,velocity_gradient_y_per_s,"
+    "velocity_gradient_z_per_s,unbalanced_force_ratio,kinetic_energy_J,time_step_s,inertial_number,coordination,"
+    "particle_contacts,coordination_mechanical,fabric_deviatoric,a_c,a_c_invariant,a_n,a_t,d2W_macro_Pa,dq_dp";
+
+double eta_of(const StressInvariants& i) { return i.mean != 0 ? i.deviator / i.mean : 0.0; }
+
+}  // namespace
+
+StatePoint PeriodicCellWing::state_point(const CellMeasures& m) const {
+  StatePoint o;
+  o.found = true;
+  o.time = sim.time, o.step = sim.step, o.p = m.contacts.mean, o.q = m.contacts.deviator;
+  o.eta = eta_of(m.contacts);
+  o.void_ratio = m.void_ratio, o.coordination = m.coordination;
+  o.axial_strain = 1.0 - m.length.z / lab.reference_length.z;
+  return o;
+}
+
+void PeriodicCellWing::begin_stage(const StageSpec& stage, StageState& state) {
+  const CellMeasures m = measure();
+  state.start_height = m.length.z;
+  state.start_volume = m.volume;
+  state.references = stage_references(stage, m.contacts.axial, m.contacts.radial);
+  state.start = state_point(m);
+}
+
+void PeriodicCellWing::drive(const StageSpec& stage, const StageState& state, const StageControl& control) {
+  const CellStress measured = measure_cell_stress(sim);
+  const double axial = measured.stress(2, 2), lateral = 0.5 * (measured.stress(0, 0) + measured.stress(1, 1));
+  const AxisymmetricDrive d = stage_drive(stage, state.references, axial, lateral, sim.time - state.start_time);
+  apply_cell_drive(sim, d.axial, d.lateral, measured, control.servo, state.start_volume);
+}
+
+StageSample PeriodicCellWing::sample(const StageSpec&, const StageState& state, const StageControl& control) {
+  const CellStress measured = measure_cell_stress(sim);
+  const Eigen::Matrix3d& s = measured.stress;
+  const double axial = s(2, 2), lateral = 0.5 * (s(0, 0) + s(1, 1));
+  StageSample out;
+  out.mean_stress = (axial + 2 * lateral) / 3;
+  out.deviator_stress = axial - lateral;
+  out.stage_axial_strain = 1.0 - sim.settings.periodic->length().z / state.start_height;
+  out.stage_time = sim.time - state.start_time;
+  out.stage_steps = sim.step - state.start_step;
+  // Equilibrium: each axis within the tolerance of the isotropic target.
+  const double target = state.references.mean_target, tol = control.stress_tolerance;
+  out.stress_on_target = std::abs(s(0, 0) / target - 1) < tol && std::abs(s(1, 1) / target - 1) < tol &&
+                         std::abs(s(2, 2) / target - 1) < tol;
+  return out;
+}
+
+std::string PeriodicCellWing::series_header() const { return kSeriesHeader; }
+
+SeriesRecord PeriodicCellWing::series_row(const StageSpec* stage, std::size_t stage_index, StageState* state,
+                                          const WorkWindow&) {
+  SeriesRecord record;
+  const CellMeasures m = measure();
+  double stage_axial_strain = 0.0, inertial_number = 0.0;
+  if (stage) {
+    stage_axial_strain = 1.0 - m.length.z / state->start_height;
+    const double strain_rate =
+        std::abs(stage_axial_strain - state->last_strain) / std::max(sim.time - state->last_time, 1e-300);
+    const double rate = std::max(strain_rate, std::max(stage->axial_strain_rate, stage->radial_expansion_rate));
+    // Inertial number I = eps_dot d sqrt(rho/p') (MiDi 2004, the paper), scaled density.
+    const double density = spec_.grain.density * lab.density_scaling;
+    inertial_number = m.contacts.mean > 0 ? rate * lab.mean_diameter * std::sqrt(density / m.contacts.mean) : 0.0;
+    state->last_strain = stage_axial_strain, state->last_time = sim.time;
+  }
+  const Coordination coordination = measure_coordination(sim);
+  const Anisotropy anisotropy = measure_anisotropy(sim, m.stress_contacts);
+  // d2W = dsigma : deps over the interval since the last row, principal strains of the cell
+  // (compression +, eps_k = -dL_k / L_k0; docs/physics.md §5.2, §13.4), and dq/dp'.
+  double macro_work = NAN, dq_dp = NAN;
+  if (last_row_.volume > 0) {
+    const Eigen::Matrix3d ds = m.stress_contacts - last_row_.stress_contacts;
+    macro_work = 0.0;
+    for (int k = 0; k < 3; ++k) macro_work += ds(k, k) * -(m.length[k] - last_row_.length[k]) / lab.reference_length[k];
+    const double dp = m.contacts.mean - last_row_.contacts.mean;
+    dq_dp = dp != 0 ? (m.contacts.deviator - last_row_.contacts.deviator) / dp : NAN;
+  }
+  last_row_ = m;
+  record.point = state_point(m);
+  record.inertial_number = inertial_number;
+  const Vec3& l0 = lab.reference_length;
+  const double ea = 1.0 - m.length.z / l0.z;  // compression +
+  const double ex = 1.0 - m.length.x / l0.x, ey = 1.0 - m.length.y / l0.y;
+  const double ev = 1.0 - m.volume / (l0.x * l0.y * l0.z);
+  const auto& s = m.stress_contacts;
+  const Vec3& gradient = sim.settings.periodic->velocity_gradient;
+  record.csv = fmt::format(
+      "{:.9e},{},{},{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.6f},{:.9e},{:.9e},{:.9e},"
+      "{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6e},{:.6e},{:.6e},",
+      sim.time, sim.step, stage ? stage->name : std::string("start"), stage_index, ea, ex, ey, ev, stage_axial_strain,
+      m.void_ratio, m.length.x, m.length.y, m.length.z, s(0, 0) / kPa, s(1, 1) / kPa, s(2, 2) / kPa, s(0, 1) / kPa,
+      s(0, 2) / kPa, s(1, 2) / kPa, m.contacts.mean / kPa, m.contacts.deviator / kPa, eta_of(m.contacts), gradient.x,
+      gradient.y, gradient.z) +
+               fmt::format("{:.6e},{:.6e},{:.6e},{:.6e},{:.5f},{},{:.5f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6e},{:.6e}",
+                           m.unbalanced_force_ratio, m.kinetic_energy, sim.settings.time_step, inertial_number,
+                           m.coordination, m.particle_contacts, coordination.z_mechanical,
+                           anisotropy.fabric_deviatoric, anisotropy.a_c_paper, anisotropy.a_c, anisotropy.a_n,
+                           anisotropy.a_t, macro_work, dq_dp);
+  return record;
+}
+
+nlohmann::json PeriodicCellWing::stage_end_summary() {
+  const CellMeasures m = measure();
+  return nlohmann::json{{"p_contacts_kPa", m.contacts.mean / kPa},
+                        {"q_contacts_kPa", m.contacts.deviator / kPa},
+                        {"eta_contacts", eta_of(m.contacts)},
+                        {"void_ratio", m.void_ratio},
+                        {"axial_strain", 1 - m.length.z / lab.reference_length.z},
+                        {"volumetric_strain", 1 - m.volume / (lab.reference_length.x * lab.reference_length.y *
+                                                              lab.reference_length.z)},
+                        {"coordination", m.coordination},
+                        {"unbalanced_force_ratio", m.unbalanced_force_ratio}};
+}
+
+std::string PeriodicCellWing::describe_state() {
+  const CellMeasures m = measure();
+  return fmt::format("p' = {:.1f} kPa, q = {:.1f} kPa, e = {:.4f} (periodic cell)", m.contacts.mean / kPa,
+                     m.contacts.deviator / kPa, m.void_ratio);
+}
+
+nlohmann::json PeriodicCellWing::manifest_fields() {
+  return {{"kind", "triaxial protocol"},
+          {"boundary", "periodic"},
+          {"density_scaling", lab.density_scaling},
+          {"seed", spec_.specimen ? nlohmann::json(spec_.specimen->seed) : nlohmann::json()}};
+}
+
+// Version 1001: the periodic cell's block (the cylinder's versions count from 1), so that a
+// state of one boundary is never read as the other's.
+constexpr std::uint32_t kCellLabStateVersion = 1001;
+
+void PeriodicCellWing::write_lab_state(BinaryWriter& w) const {
+  w.pod<std::uint32_t>(kCellLabStateVersion);
+  w.pod(lab.reference_length); w.pod(lab.mean_diameter); w.pod(lab.max_diameter);
+  w.pod(lab.density_scaling); w.pod(lab.grain_friction); w.pod(lab.random_state);
+}
+
+void PeriodicCellWing::read_lab_state(BinaryReader& r) {
+  if (r.pod<std::uint32_t>() != kCellLabStateVersion)
+    throw std::runtime_error("state: not a periodic-cell state (unsupported lab block version)");
+  CellLabState s;
+  s.reference_length = r.pod<Vec3>(); s.mean_diameter = r.pod<double>(); s.max_diameter = r.pod<double>();
+  s.density_scaling = r.pod<double>(); s.grain_friction = r.pod<double>(); s.random_state = r.pod<std::uint64_t>();
+  if (!sim.settings.periodic) throw std::runtime_error("state: a periodic-cell state without a periodic cell");
+  lab = s;
+}
+
+void PeriodicCellWing::write_series_state(BinaryWriter& w) const {
+  w.pod(last_row_.length); w.pod(last_row_.volume);
+  for (int i = 0; i < 9; ++i) w.pod(last_row_.stress_contacts.data()[i]);
+  w.pod(last_row_.contacts.mean); w.pod(last_row_.contacts.deviator);
+}
+
+void PeriodicCellWing::read_series_state(BinaryReader& r) {
+  last_row_ = CellMeasures{};
+  last_row_.length = r.pod<Vec3>(); last_row_.volume = r.pod<double>();
+  for (int i = 0; i < 9; ++i) last_row_.stress_contacts.data()[i] = r.pod<double>();
+  last_row_.contacts.mean = r.pod<double>(); last_row_.contacts.deviator = r.pod<double>();
+}
+
+}  // namespace grainlab
