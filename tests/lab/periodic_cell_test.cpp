@@ -1,0 +1,281 @@
+// The periodic-cell wing (docs/physics.md §13) on a small specimen: 300 spheres prepared once in
+// the cell (boundary = "periodic"), every stage type from that state, each with its expected
+// value and tolerance:
+//   - isotropic: a target of 200 kPa held within 0.5 % on each axis, at every series row;
+//   - drained: sigma_2 = sigma_3 = 200 kPa within 0.5 % on each lateral axis while q rises;
+//   - undrained: the volume constant to 1e-6 while p' changes;
+//   - CSD (both modes): q held within 1 % while p' falls;
+//   - constant p': p' within 1 % while q rises;
+//   - preparation: the chamber and interior void ratios coincide (no wall layer);
+//   - an interrupted cell run resumes bit-identical (series.csv byte for byte).
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "lab/triaxial/protocol.hpp"
+#include "lab/triaxial/triaxial_lab.hpp"
+#include "support/files.hpp"
+#include "util/interrupt.hpp"
+
+using namespace grainlab;
+
+namespace {
+
+std::string temp_dir() { return grainlab::test::temp_folder("grainlab-cell-tests"); }
+std::string write(const std::string& name, const std::string& text) {
+  return grainlab::test::write_file(temp_dir(), name, text);
+}
+
+const char* kSpecimen = R"(
+[specimen]
+boundary = "periodic"
+particles = 300
+grading_diameter_mm = [0.15, 0.30]
+grading_passing_percent = [0.0, 100.0]
+p0_kPa = 200.0
+compaction_friction = 0.1
+seed = 3
+)";
+
+// Stage servo: strain-rate cap above the stages' rates (20 1/s axial).
+const char* kControl = R"(
+[servo]
+max_strain_rate = 100.0
+[output]
+every = 250
+)";
+
+using Row = std::map<std::string, std::string>;
+
+std::vector<Row> read_series(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  std::stringstream h(line);
+  for (std::string name; std::getline(h, name, ',');) header.push_back(name);
+  std::vector<Row> rows;
+  while (std::getline(in, line)) {
+    std::stringstream fields(line);
+    Row row;
+    std::size_t k = 0;
+    for (std::string value; std::getline(fields, value, ',') && k < header.size(); ++k) row[header[k]] = value;
+    rows.push_back(row);
+  }
+  return rows;
+}
+double number(const Row& r, const std::string& key) { return std::stod(r.at(key)); }
+
+class PeriodicCell : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const std::string file = write("prepare.toml", std::string(kSpecimen) + kControl);
+    TriaxialTest test(load_protocol(file), temp_dir() + "/prepared");
+    test.quiet = true;
+    test.overwrite = true;
+    test.run();
+    consolidated_ = new std::string(temp_dir() + "/prepared/consolidated.state");
+  }
+  static void TearDownTestSuite() { delete consolidated_; }
+  static std::string start() {
+    return "[start]\nboundary = \"periodic\"\nstate = \"" + *consolidated_ + "\"\n" + kControl;
+  }
+  // Runs `stages` from the consolidated state; returns the rows of the last stage.
+  static std::vector<Row> run(const std::string& name, const std::string& stages, const std::string& last_stage) {
+    const std::string file = write(name + ".toml", start() + stages);
+    TriaxialTest t(load_protocol(file), temp_dir() + "/" + name);
+    t.quiet = true;
+    t.overwrite = true;
+    t.run();
+    std::vector<Row> rows;
+    for (const Row& r : read_series(temp_dir() + "/" + name + "/series.csv"))
+      if (r.at("stage") == last_stage) rows.push_back(r);
+    return rows;
+  }
+  static std::string* consolidated_;
+};
+std::string* PeriodicCell::consolidated_ = nullptr;
+
+}  // namespace
+
+TEST_F(PeriodicCell, PreparationHasOneVoidRatioAndIsotropicStress) {
+  std::ifstream in(temp_dir() + "/prepared/summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(in);
+  const nlohmann::json& prep = summary.at("preparation");
+  std::printf("  prepared: e = %.4f (chamber) = %.4f (interior), p' = %.2f kPa, Phi_d = %.4f, Z = %.2f\n",
+              prep.at("void_ratio_chamber").get<double>(), prep.at("void_ratio_interior").get<double>(),
+              prep.at("p_contacts_kPa").get<double>(), prep.at("deviatoric_fabric").get<double>(),
+              prep.at("coordination").get<double>());
+  EXPECT_EQ(prep.at("void_ratio_chamber").get<double>(), prep.at("void_ratio_interior").get<double>());
+  EXPECT_NEAR(prep.at("p_contacts_kPa").get<double>(), 200.0, 1.0);  // equilibrium within 0.5 %
+  EXPECT_EQ(prep.at("boundary").get<std::string>(), "periodic");
+}
+
+TEST_F(PeriodicCell, IsotropicTargetHeldOnEachAxis) {
+  const auto rows = run("isotropic", R"(
+[[stages]]
+name = "hold"
+type = "isotropic"
+p_kPa = 200.0
+[stages.stop]
+max_steps = 5000
+)", "hold");
+  ASSERT_GE(rows.size(), 10u);
+  double worst = 0.0;
+  for (const Row& r : rows)
+    for (const char* axis : {"sxx_contacts_kPa", "syy_contacts_kPa", "szz_contacts_kPa"})
+      worst = std::max(worst, std::abs(number(r, axis) / 200.0 - 1.0));
+  std::printf("  isotropic 200 kPa over %zu rows: largest axis deviation %.3f %% (tolerance 0.5 %%)\n", rows.size(),
+              100 * worst);
+  EXPECT_LT(worst, 0.005);
+}
+
+TEST_F(PeriodicCell, DrainedHoldsSigma2EqualSigma3) {
+  const auto rows = run("drained", R"(
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 20.0
+[stages.stop]
+axial_strain = 0.006
+)", "shear");
+  ASSERT_GE(rows.size(), 10u);
+  double worst = 0.0, worst_difference = 0.0;
+  for (const Row& r : rows) {
+    const double sx = number(r, "sxx_contacts_kPa"), sy = number(r, "syy_contacts_kPa");
+    worst = std::max({worst, std::abs(sx / 200.0 - 1.0), std::abs(sy / 200.0 - 1.0)});
+    worst_difference = std::max(worst_difference, std::abs(sx - sy) / 200.0);
+  }
+  const double q_end = number(rows.back(), "q_contacts_kPa");
+  std::printf("  drained to 0.6 %% axial strain: q = %.1f kPa; sigma_xx, sigma_yy within %.3f %% of 200 kPa, "
+              "|sigma_xx - sigma_yy| <= %.3f %% (tolerance 0.5 %%)\n",
+              q_end, 100 * worst, 100 * worst_difference);
+  EXPECT_LT(worst, 0.005);
+  EXPECT_LT(worst_difference, 0.005);
+  EXPECT_GT(q_end, 50.0);  // the specimen was really sheared
+}
+
+TEST_F(PeriodicCell, UndrainedKeepsTheVolume) {
+  const auto rows = run("undrained", R"(
+[[stages]]
+name = "shear"
+type = "undrained"
+axial_strain_rate = 20.0
+[stages.stop]
+axial_strain = 0.006
+)", "shear");
+  ASSERT_GE(rows.size(), 10u);
+  double worst = 0.0, p_min = 1e300, p_max = 0.0;
+  for (const Row& r : rows) {
+    worst = std::max(worst, std::abs(number(r, "volumetric_strain")));
+    p_min = std::min(p_min, number(r, "p_contacts_kPa")), p_max = std::max(p_max, number(r, "p_contacts_kPa"));
+  }
+  std::printf("  undrained to 0.6 %% axial strain: |eps_v| <= %.3e (tolerance 1e-6), p' from %.1f to %.1f kPa\n", worst,
+              p_min, p_max);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(p_max - p_min, 10.0);  // p' did change
+}
+
+TEST_F(PeriodicCell, ConstantMeanStressHoldsP) {
+  const auto rows = run("constant_p", R"(
+[[stages]]
+name = "shear"
+type = "constant_p"
+axial_strain_rate = 20.0
+[stages.stop]
+axial_strain = 0.006
+)", "shear");
+  ASSERT_GE(rows.size(), 10u);
+  double worst = 0.0;
+  for (const Row& r : rows) worst = std::max(worst, std::abs(number(r, "p_contacts_kPa") / 200.0 - 1.0));
+  const double q_end = number(rows.back(), "q_contacts_kPa");
+  std::printf("  constant p' = 200 kPa: largest deviation %.3f %% (tolerance 1 %%), q at the end %.1f kPa\n", 100 * worst,
+              q_end);
+  EXPECT_LT(worst, 0.01);
+  EXPECT_GT(q_end, 50.0);
+}
+
+TEST_F(PeriodicCell, CsdHoldsQWhileTheMeanStressFalls) {
+  for (const std::string mode : {"radial_strain", "mean_stress_ramp"}) {
+    const std::string law = mode == "radial_strain" ? "radial_expansion_rate = 2.0" : "mean_stress_rate_kPa_s = 100000.0";
+    const auto rows = run("csd_" + mode, R"(
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 20.0
+[stages.stop]
+q_kPa = 60.0
+[[stages]]
+name = "csd"
+type = "csd"
+csd_mode = ")" + mode + "\"\n" + law + R"(
+[stages.stop]
+p_kPa_below = 150.0
+q_below_fraction = 0.9
+)", "csd");
+    ASSERT_GE(rows.size(), 5u);
+    const double q_held = number(rows.front(), "q_contacts_kPa");
+    const double p_start = number(rows.front(), "p_contacts_kPa"), p_end = number(rows.back(), "p_contacts_kPa");
+    double worst = 0.0;
+    std::size_t checked = 0;
+    for (const Row& r : rows) {
+      worst = std::max(worst, std::abs(number(r, "q_contacts_kPa") / q_held - 1.0));
+      ++checked;
+    }
+    std::printf("  CSD (%s): p' from %.1f to %.1f kPa over %zu rows, q held at %.1f kPa within %.3f %% (tolerance 1 %%)\n",
+                mode.c_str(), p_start, p_end, checked, q_held, 100 * worst);
+    EXPECT_LT(worst, 0.01) << mode;
+    EXPECT_LT(p_end, p_start - 20.0) << mode;  // p' really fell
+  }
+}
+
+TEST_F(PeriodicCell, InterruptedRunResumesBitIdentical) {
+  const std::string stages = R"(
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 20.0
+[stages.stop]
+max_steps = 6000
+[output]
+every = 250
+checkpoint_every = 1000
+)";
+  // The control block's [output] is replaced by the stage's own.
+  const std::string text = "[start]\nboundary = \"periodic\"\nstate = \"" + *consolidated_ +
+                           "\"\n[servo]\nmax_strain_rate = 100.0\n" + stages;
+  const std::string file = write("resume.toml", text);
+  {
+    TriaxialTest whole(load_protocol(file), temp_dir() + "/whole");
+    whole.quiet = true;
+    whole.overwrite = true;
+    whole.run();
+  }
+  {
+    TriaxialTest cut(load_protocol(file), temp_dir() + "/cut");
+    cut.quiet = true;
+    cut.overwrite = true;
+    // A SIGINT in the middle of the stage: the runner finishes the step, writes a checkpoint and stops.
+    cut.set_stage_observer([](std::uint64_t) {
+      interrupt_signal().store(SIGINT);
+      return false;
+    }, 3100);
+    EXPECT_THROW(cut.run(), Interrupted);
+    interrupt_signal().store(0);
+  }
+  const std::string cut_series = grainlab::test::read_file(temp_dir() + "/cut/series.csv");
+  EXPECT_EQ(TriaxialTest::resume(temp_dir() + "/cut", true), 0);
+  const std::string whole = grainlab::test::read_file(temp_dir() + "/whole/series.csv");
+  const std::string resumed = grainlab::test::read_file(temp_dir() + "/cut/series.csv");
+  std::printf("  series: %zu bytes uninterrupted, %zu before the resume, %zu after (expected identical)\n", whole.size(),
+              cut_series.size(), resumed.size());
+  EXPECT_LT(cut_series.size(), whole.size());
+  EXPECT_EQ(whole, resumed);
+}
