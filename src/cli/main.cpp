@@ -112,12 +112,21 @@ int check_protocol(const std::string& file) {
     const SpecimenPlan plan = plan_specimen(spec, random);
     particles = plan.diameters.size();
     time_step = plan.time_step;
-    fmt::print("  specimen: {} particles, D = {:.3f} mm, H = {:.3f} mm at e = {}, D/d_max = {:.2f} (criterion {}{}), "
-               "p'0 = {} kPa\n",
-               particles, plan.diameter * 1e3, plan.height * 1e3, s.target_void_ratio.value_or(0.6), plan.diameter_ratio,
-               s.min_diameter_ratio,
-               plan.diameter_ratio < s.min_diameter_ratio ? (s.allow_small_diameter_ratio ? ", overridden" : ", WILL BE REFUSED") : "",
-               s.confining_stress / 1e3);
+    if (spec.boundary == Boundary::periodic) {
+      // The cubic cell at e0 (lab/periodic/cell_preparation.cpp): V_s (1 + e) = edge^3.
+      const double edge = std::cbrt(plan.solid_volume * (1 + s.target_void_ratio.value_or(0.6)));
+      fmt::print("  specimen: {} particles in a periodic cell of edge {:.3f} mm at e = {}, edge/d_max = {:.2f} "
+                 "(at least 2.5{}), p'0 = {} kPa\n",
+                 particles, edge * 1e3, s.target_void_ratio.value_or(0.6), edge / plan.d_max,
+                 edge < 2.5 * plan.d_max ? ", WILL BE REFUSED" : "", s.confining_stress / 1e3);
+    } else {
+      fmt::print("  specimen: {} particles, D = {:.3f} mm, H = {:.3f} mm at e = {}, D/d_max = {:.2f} (criterion {}{}), "
+                 "p'0 = {} kPa\n",
+                 particles, plan.diameter * 1e3, plan.height * 1e3, s.target_void_ratio.value_or(0.6), plan.diameter_ratio,
+                 s.min_diameter_ratio,
+                 plan.diameter_ratio < s.min_diameter_ratio ? (s.allow_small_diameter_ratio ? ", overridden" : ", WILL BE REFUSED") : "",
+                 s.confining_stress / 1e3);
+    }
   } else {
     particles = start.particles.size();
     time_step = start.settings.time_step;
