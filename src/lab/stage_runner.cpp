@@ -154,7 +154,8 @@ void StageRunner::write_row(const StageSpec* stage, std::size_t index, StageStat
   WorkSnapshot now = take_work_snapshot(wing_.model());
   if (have_snapshot_) {
     window.valid = true;
-    window.work = second_order_work(last_snapshot_, now);
+    const auto& cell = wing_.model().settings.periodic;
+    window.work = second_order_work(last_snapshot_, now, cell ? &*cell : nullptr);
     window.steps = now.step - last_snapshot_.step;
   }
   last_snapshot_ = std::move(now);

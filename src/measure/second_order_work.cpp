@@ -64,7 +64,10 @@ void merge_keys(const std::vector<std::uint64_t>& a, const std::vector<std::uint
 
 }  // namespace
 
-SecondOrderWork second_order_work(const WorkSnapshot& s0, const WorkSnapshot& s1) {
+SecondOrderWork second_order_work(const WorkSnapshot& s0, const WorkSnapshot& s1, const PeriodicBox* cell) {
+  // Differences of positions: minimum image in a periodic cell (a displacement over a window and
+  // the branch of a contact are far below half the cell; docs/physics.md §13.4).
+  auto difference = [cell](const Vec3& a, const Vec3& b) { return cell ? cell->minimum_image(a - b) : a - b; };
   SecondOrderWork w;
   double scale = 0.0;
   std::size_t negative = 0;
@@ -74,8 +77,8 @@ SecondOrderWork second_order_work(const WorkSnapshot& s0, const WorkSnapshot& s1
     const Vec3 f0 = a >= 0 ? s0.contact_force[a] : Vec3{};
     const Vec3 f1 = b >= 0 ? s1.contact_force[b] : Vec3{};
     // Branch vectors at both ends from positions (also for a contact present at one end only).
-    const Vec3 l0 = a >= 0 ? s0.contact_branch[a] : s0.position[head] - s0.position[tail];
-    const Vec3 l1 = b >= 0 ? s1.contact_branch[b] : s1.position[head] - s1.position[tail];
+    const Vec3 l0 = a >= 0 ? s0.contact_branch[a] : difference(s0.position[head], s0.position[tail]);
+    const Vec3 l1 = b >= 0 ? s1.contact_branch[b] : difference(s1.position[head], s1.position[tail]);
     const Vec3 df = f1 - f0, dl = l1 - l0;
     const double work = dot(df, dl);
     w.contact_term += work;
@@ -84,14 +87,14 @@ SecondOrderWork second_order_work(const WorkSnapshot& s0, const WorkSnapshot& s1
     ++w.paired_contacts;
   });
   for (std::size_t i = 0; i < s1.position.size() && i < s0.position.size(); ++i) {
-    const Vec3 df = s1.resultant[i] - s0.resultant[i], dx = s1.position[i] - s0.position[i];
+    const Vec3 df = s1.resultant[i] - s0.resultant[i], dx = difference(s1.position[i], s0.position[i]);
     w.particle_term += dot(df, dx);
     scale += norm(df) * norm(dx);
   }
   merge_keys(s0.wall_key, s1.wall_key, [&](long a, long b) {
     const std::uint32_t id = static_cast<std::uint32_t>((a >= 0 ? s0.wall_key[a] : s1.wall_key[b]) & 0xffffffffu);
     const Vec3 df = (b >= 0 ? s1.wall_force[b] : Vec3{}) - (a >= 0 ? s0.wall_force[a] : Vec3{});
-    w.wall_term += dot(df, s1.position[id] - s0.position[id]);
+    w.wall_term += dot(df, difference(s1.position[id], s0.position[id]));
   });
   w.particle_scale = w.contact_term + w.particle_term;
   w.normalized = scale > 0 ? w.particle_scale / scale : 0.0;

@@ -35,6 +35,11 @@ struct SecondOrderWork {
   std::size_t paired_contacts = 0;
 };
 
-SecondOrderWork second_order_work(const WorkSnapshot& before, const WorkSnapshot& after);
+// `cell`: the model's periodic cell (positions wrap; differences by minimum image), or none.
+// In a periodic cell the contacts across the faces carry the cell's boundary work in their dl
+// (their branch is the minimum image), so W2^P keeps its meaning without walls
+// (docs/physics.md §13.4).
+SecondOrderWork second_order_work(const WorkSnapshot& before, const WorkSnapshot& after,
+                                  const PeriodicBox* cell = nullptr);
 
 }  // namespace grainlab

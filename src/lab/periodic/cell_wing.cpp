@@ -20,7 +20,8 @@ constexpr const char* kSeriesHeader =
     "sxx_contacts_kPa,syy_contacts_kPa,szz_contacts_kPa,sxy_contacts_kPa,sxz_contacts_kPa,syz_contacts_kPa,"
     "p_contacts_kPa,q_contacts_kPa,eta_contacts,velocity_gradient_x_per_s,velocity_gradient_y_per_s,"
     "velocity_gradient_z_per_s,unbalanced_force_ratio,kinetic_energy_J,time_step_s,inertial_number,coordination,"
-    "particle_contacts,coordination_mechanical,fabric_deviatoric,a_c,a_c_invariant,a_n,a_t,d2W_macro_Pa,dq_dp";
+    "particle_contacts,coordination_mechanical,fabric_deviatoric,a_c,a_c_invariant,a_n,a_t,d2W_macro_Pa,dq_dp,"
+    "w2_particle_scale_J,w2_normalized,w2_negative_fraction,w2_contact_term_J,w2_particle_term_J,w2_window_steps";
 
 double eta_of(const StressInvariants& i) { return i.mean != 0 ? i.deviator / i.mean : 0.0; }
 
@@ -71,7 +72,7 @@ StageSample PeriodicCellWing::sample(const StageSpec&, const StageState& state, 
 std::string PeriodicCellWing::series_header() const { return kSeriesHeader; }
 
 SeriesRecord PeriodicCellWing::series_row(const StageSpec* stage, std::size_t stage_index, StageState* state,
-                                          const WorkWindow&) {
+                                          const WorkWindow& window) {
   SeriesRecord record;
   const CellMeasures m = measure();
   double stage_axial_strain = 0.0, inertial_number = 0.0;
@@ -117,7 +118,10 @@ SeriesRecord PeriodicCellWing::series_row(const StageSpec* stage, std::size_t st
                            m.unbalanced_force_ratio, m.kinetic_energy, sim.settings.time_step, inertial_number,
                            m.coordination, m.particle_contacts, coordination.z_mechanical,
                            anisotropy.fabric_deviatoric, anisotropy.a_c_paper, anisotropy.a_c, anisotropy.a_n,
-                           anisotropy.a_t, macro_work, dq_dp);
+                           anisotropy.a_t, macro_work, dq_dp) +
+               fmt::format(",{:.6e},{:.6e},{:.6f},{:.6e},{:.6e},{}", window.work.particle_scale,
+                           window.work.normalized, window.work.negative_fraction, window.work.contact_term,
+                           window.work.particle_term, window.valid ? window.steps : 0);
   return record;
 }
 

@@ -236,14 +236,6 @@ ProtocolSpec load_protocol(const std::string& file) {
   std::size_t index = 0;
   auto stage_tables = root.tables("stages");
   for (auto& st : stage_tables) p.stages.push_back(read_stage(st, index++, max_stress));
-  // W2^P (the instability criterion) pairs particle positions across a window; in the periodic
-  // cell they wrap and the cell deforms, which it does not yet account for.
-  if (p.boundary == Boundary::periodic)
-    for (std::size_t k = 0; k < p.stages.size(); ++k)
-      if (p.stages[k].stop.instability)
-        if (auto stop = stage_tables[k].table("stop"))
-          stop->fail("instability", "is not available in the periodic cell yet (W2^P there needs the cell's minimum "
-                                    "image and flow); use q_below_fraction or axial_strain");
   for (std::size_t k = 0; k < p.stages.size(); ++k)
     for (std::size_t j = 0; j < k && !p.stages[k].save_state.empty(); ++j)
       if (p.stages[j].save_state == p.stages[k].save_state)
