@@ -122,6 +122,13 @@ def main(argv):
             f"{fmt(r['onset_z'], 2)} | {r['stop']} |")
     lines += [
         "",
+        "How to read it. In the cell the contact stress is the boundary stress (no wall layer), so η_CSD is "
+        "q / (p'0 + q/3) of the drained path exactly, and the chamber and interior void ratios are one. In the "
+        "cylinder the contact stress over the chamber volume misses the loose layer at the walls (the chamber "
+        "void ratio is far above the interior one), which shifts η_CSD and the onset measured with it; the "
+        "walls' and the interior region's values are in the cylinder run's summary.json and series.csv. Both "
+        "specimens are small (2,000 spheres): a single seed, not a statistic.",
+        "",
         "Paper (cylinder, 33,480 spheres, D = 10 d_max): e0 = 0.562, Φ_d = 0.004 before shearing, "
         "η_CSD = 0.59 (walls) for q = 150 kPa, η at the onset in [0.70, 0.75], Z ≈ 4.8 at the onset.",
         "",
