@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -82,6 +83,7 @@ StudySpec load_study(const std::string& file, const StudyOptions& options, const
   };
 
   // Preparations: protocol + [specimen] (the study's defaults, then the specimen's keys); no stages.
+  std::map<std::string, std::string> boundary_of;  // specimen name -> its [specimen] boundary, when given
   for (auto& t : reader.tables("specimens")) {
     const std::string name = t.string("name");
     add_name("specimens.name", name);
@@ -97,6 +99,8 @@ StudySpec load_study(const std::string& file, const StudyOptions& options, const
     toml::table p = base;
     // A specimen's own protocol keys (e.g. [specimens.protocol.wall_material]) over the shared ones.
     if (const toml::table* own = t.raw()["protocol"].as_table()) merge_into(p, *own);
+    // The boundary the specimen is prepared in: its tests start from its state in the same one.
+    if (const auto boundary = specimen["boundary"].value<std::string>()) boundary_of[name] = *boundary;
     p.insert_or_assign("specimen", specimen);
     job.protocol_text = to_text(p);
     study.jobs.push_back(std::move(job));
@@ -144,7 +148,9 @@ StudySpec load_study(const std::string& file, const StudyOptions& options, const
       t.mark_used("protocol");
     }
     t.reject_unknown_keys();
-    p.insert_or_assign("start", toml::table{{"state", runs + "/" + study.jobs[job.depends_on].name + "/consolidated.state"}});
+    toml::table start{{"state", runs + "/" + study.jobs[job.depends_on].name + "/consolidated.state"}};
+    if (const auto b = boundary_of.find(job.specimen); b != boundary_of.end()) start.insert_or_assign("boundary", b->second);
+    p.insert_or_assign("start", start);
     p.insert_or_assign("stages", stages);
     job.protocol_text = to_text(p);
     study.jobs.push_back(std::move(job));
