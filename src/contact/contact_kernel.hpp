@@ -27,6 +27,9 @@ struct ContactResult {
   double normal_stiffness;     // N/m, tangent
   double tangential_stiffness; // N/m
   bool sliding;                // Coulomb cap active this step
+  // J, the energy the Coulomb cap dissipated this step: the slip (|F_trial| - mu F_n)/k_t along
+  // the force times mu F_n (docs/physics.md §13.6); 0 without sliding.
+  double slip_work;
 };
 
 // Bring the stored tangential force into the current tangent plane (docs/physics.md §1.5):
@@ -76,8 +79,11 @@ inline ContactResult resolve_contact(const ContactProperties& props, const Conta
   const double limit = props.friction * normal_force;
   const double magnitude2 = norm2(shear_force);
   const bool sliding = magnitude2 > limit * limit;  // then magnitude2 > 0
-  shear_force *= sliding ? limit / std::sqrt(magnitude2) : 1.0;
-  return {normal_force * g.normal + shear_force, normal_force, el.normal_stiffness, el.tangential_stiffness, sliding};
+  const double trial_magnitude = std::sqrt(magnitude2);
+  shear_force *= sliding ? limit / trial_magnitude : 1.0;
+  const double slip_work = sliding ? (trial_magnitude - limit) * limit / el.tangential_stiffness : 0.0;
+  return {normal_force * g.normal + shear_force, normal_force, el.normal_stiffness, el.tangential_stiffness, sliding,
+          slip_work};
 }
 
 }  // namespace grainlab

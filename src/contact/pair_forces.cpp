@@ -87,6 +87,7 @@ struct alignas(64) PairBatch {
   double force_x[kBatch], force_y[kBatch], force_z[kBatch];     // on j; zero for an open pair
   double torque_i_x[kBatch], torque_i_y[kBatch], torque_i_z[kBatch];
   double torque_j_x[kBatch], torque_j_y[kBatch], torque_j_z[kBatch];
+  double slip_work[kBatch];                                     // J, the Coulomb cap's dissipation
   // The pair's contact properties (ContactProperties fields), one array per field; unused
   // when every pair has the same properties (one material).
   double youngs[kBatch], shear_modulus[kBatch], friction[kBatch], beta[kBatch], kn[kBatch], kt[kBatch];
@@ -128,12 +129,13 @@ void resolve_batch(PairBatch& __restrict b, int count, double dt, const ContactP
     b.torque_j_x[m] = touching ? torque_j.x : 0.0;
     b.torque_j_y[m] = touching ? torque_j.y : 0.0;
     b.torque_j_z[m] = touching ? torque_j.z : 0.0;
+    b.slip_work[m] = touching ? r.slip_work : 0.0;
   }
 }
 
 template <class Law, bool Dashpot, bool Periodic, bool Uniform>
-void accumulate(Particles& particles, const ContactPropertyTable& table, double dt, NeighborList& list,
-                CrossPairForces& deferred, int threads) {
+double accumulate(Particles& particles, const ContactPropertyTable& table, double dt, NeighborList& list,
+                  CrossPairForces& deferred, int threads) {
   const std::size_t n = particles.size();
   const ParticleView p(particles);
   Vec3* __restrict force = particles.force.data();
@@ -151,6 +153,9 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
 
   const std::uint32_t* __restrict block_first_cross = list.block_first_cross.data();
   const ContactPropertyTable* properties = &table;
+  // The slip work of each block, summed in list order; the blocks' sums added in block order.
+  deferred.block_slip_work.assign(list.block_count(), 0.0);
+  double* __restrict block_slip_work = deferred.block_slip_work.data();
   // Everything captured by value: the pointers then stay in registers (a capture by reference
   // is reloaded from the closure after every store).
   auto block_pass = [=](std::size_t blk, PairBatch& b) {
@@ -161,6 +166,7 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
     std::fill(deferred_force + slot, deferred_force + block_first_cross[blk + 1], Vec3{});
     std::fill(deferred_torque + slot, deferred_torque + block_first_cross[blk + 1], Vec3{});
     const std::uint32_t k_end = row_start[hi];
+    double slip_work = 0.0;
     for (std::uint32_t k0 = row_start[lo]; k0 < k_end; k0 += kBatch) {
       const int count = static_cast<int>(std::min<std::uint32_t>(kBatch, k_end - k0));
       // 1. Gather.
@@ -216,8 +222,10 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
         force_j += f;
         torque_j += Vec3{b.torque_j_x[m], b.torque_j_y[m], b.torque_j_z[m]};
         slot += crossing;
+        slip_work += b.slip_work[m];
       }
     }
+    block_slip_work[blk] = slip_work;
   };
   const std::size_t blocks = list.block_count();
   if (blocks > 1 && n >= kParallelThreshold) {
@@ -245,6 +253,9 @@ void accumulate(Particles& particles, const ContactPropertyTable& table, double 
     force[q] = f + applied[q];
     torque[q] = t;
   });
+  double slip_work = 0.0;
+  for (std::size_t blk = 0; blk < blocks; ++blk) slip_work += block_slip_work[blk];
+  return slip_work;
 }
 
 template <class Law, bool Dashpot, bool Periodic>
@@ -303,16 +314,18 @@ void dispatch(ContactLaw law, bool dashpot, bool periodic, F&& f) {
 
 }  // namespace
 
-void accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,
-                            NeighborList& list, CrossPairForces& cross_forces, int threads) {
+double accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,
+                              NeighborList& list, CrossPairForces& cross_forces, int threads) {
   cross_forces.resize(list.cross_pair_count());
   bool uniform = true;  // one set of contact properties for every pair (one material)
   for (const ContactProperties& c : table.pair)
     uniform = uniform && std::memcmp(&c, &table.pair.front(), sizeof(ContactProperties)) == 0;
+  double slip_work = 0.0;
   dispatch(law, has_dashpot(table), list.periodic_box.has_value(), [&]<class Law, bool D, bool P>() {
-    if (uniform) accumulate<Law, D, P, true>(particles, table, shear_dt, list, cross_forces, threads);
-    else accumulate<Law, D, P, false>(particles, table, shear_dt, list, cross_forces, threads);
+    if (uniform) slip_work = accumulate<Law, D, P, true>(particles, table, shear_dt, list, cross_forces, threads);
+    else slip_work = accumulate<Law, D, P, false>(particles, table, shear_dt, list, cross_forces, threads);
   });
+  return slip_work;
 }
 
 void evaluate_pair_contacts(const Particles& particles, const ContactPropertyTable& table, ContactLaw law,

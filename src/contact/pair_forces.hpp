@@ -28,6 +28,7 @@ struct PairContactResults {
 struct CrossPairForces {
   std::vector<Vec3> force_on_j;  // N
   std::vector<Vec3> torque_j;    // N m
+  std::vector<double> block_slip_work;  // J, per accumulation block: the Coulomb cap's dissipation
   void resize(std::size_t n);
 };
 
@@ -45,7 +46,9 @@ struct CrossPairForces {
 // are independent and run in parallel; LAMMPS' and YADE's per-thread force arrays reduce in
 // thread order instead, which is why their results change with the thread count.
 // `threads`: OpenMP threads of the block loop (Settings::threads; 0 = OpenMP default).
-void accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,
+// Returns the energy the Coulomb cap dissipated over the pairs (J; docs/physics.md §13.6), summed
+// in the same fixed order: the same for any thread count.
+double accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,
                             NeighborList& list, CrossPairForces& cross, int threads);
 
 // Per-pair results for the configuration and the tangential history as they are now, without

@@ -159,8 +159,8 @@ void Simulation::invalidate_neighbors() {
 }
 
 void Simulation::compute_pair_forces() {
-  accumulate_pair_forces(particles, pair_table_, settings.contact_law, settings.time_step, neighbors, cross_pair_forces_,
-                         settings.threads);
+  friction_dissipation += accumulate_pair_forces(particles, pair_table_, settings.contact_law, settings.time_step,
+                                                 neighbors, cross_pair_forces_, settings.threads);
   pair_results_valid_ = false;
 }
 

@@ -100,6 +100,10 @@ class Simulation {
   // The same for any order: new index k holds old particle order[k].
   void reorder_particles(const std::vector<std::uint32_t>& order);
   std::uint64_t sort_count = 0;
+  // J, the energy dissipated by Coulomb sliding at the particle contacts, summed over the force
+  // evaluations since the model was built or loaded (docs/physics.md §13.6). A diagnostic: not
+  // in state files, and nothing the next step depends on.
+  double friction_dissipation = 0.0;
 
   // Forces a neighbour rebuild at the next step (e.g. after radii or positions were changed
   // from outside the step loop).

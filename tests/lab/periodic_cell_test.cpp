@@ -8,9 +8,9 @@
 //   - constant p': p' within 1 % while q rises;
 //   - preparation: the chamber and interior void ratios coincide (no wall layer);
 //   - an interrupted cell run resumes bit-identical (series.csv byte for byte);
-//   - energy: over a drained test (frictionless grains) the work of the cell on the assembly
-//     equals the change of elastic and kinetic energy plus the energy dissipated by local
-//     damping, within 1 %.
+//   - energy: over a drained test the work of the cell on the assembly equals the change of
+//     elastic and kinetic energy plus the energy dissipated by friction and local damping,
+//     within 1 % (at the test friction and frictionless).
 #include <gtest/gtest.h>
 
 #include <csignal>
@@ -22,9 +22,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "contact/hertz_mindlin.hpp"
+#include "engine/contact_view.hpp"
 #include "lab/periodic/cell_stress.hpp"
 #include "lab/periodic/cell_wing.hpp"
 #include "lab/stage_runner.hpp"
+#include "io/toml_reader.hpp"
 #include "lab/triaxial/protocol.hpp"
 #include "lab/triaxial/triaxial_lab.hpp"
 #include "support/files.hpp"
@@ -242,6 +245,28 @@ q_below_fraction = 0.9
   }
 }
 
+TEST_F(PeriodicCell, StateOfOneBoundaryIsRefusedByTheOther) {
+  // The cell's state started as a cylinder (no boundary key): refused before any output.
+  const std::string file = write("mismatch.toml", "[start]\nstate = \"" + *consolidated_ + "\"\n" + R"(
+[[stages]]
+type = "drained"
+axial_strain_rate = 20.0
+[stages.stop]
+max_steps = 10
+)");
+  TriaxialTest t(load_protocol(file), temp_dir() + "/mismatch");
+  t.quiet = true;
+  t.overwrite = true;
+  try {
+    t.run();
+    ADD_FAILURE() << "a periodic-cell state was accepted by the cylinder";
+  } catch (const ConfigError& e) {
+    std::printf("  refused: %s\n", e.what());
+    EXPECT_NE(std::string(e.what()).find("start.state"), std::string::npos);
+  }
+  EXPECT_FALSE(std::filesystem::exists(temp_dir() + "/mismatch/series.csv"));
+}
+
 TEST_F(PeriodicCell, InterruptedRunResumesBitIdentical) {
   const std::string stages = R"(
 [[stages]]
@@ -287,70 +312,92 @@ checkpoint_every = 1000
 }
 
 TEST_F(PeriodicCell, WorkOfTheCellEqualsStoredPlusDissipatedEnergy) {
-  // The wing's drive and the model's step by hand, so that every step's energy is booked:
+  // The wing's drive and the model's step by hand, so that every step's energy is booked
+  // (docs/physics.md §13.6):
   //   work of the cell   W = sum_steps dt sum_c f_c . (L l_c) = -V sum_k sigma_kk L_kk dt
   //                        (compression-positive contact stress; trapezoid over the step),
-  //   damping            D = -sum_steps dt sum_p F_d . v(t+dt/2), F_d = m dv/dt - F the local
+  //   friction           D_f = Simulation::friction_dissipation (the Coulomb cap's slip work),
+  //   damping            D_d = -sum_steps dt sum_p F_d . v(t+dt/2), F_d = m dv/dt - F the local
   //                        damping force the step applied (the same for the spins),
-  //   stored             the change of the normal-spring energy and of the kinetic energy of the
-  //                        velocities relative to the flow.
-  // Frictionless grains (mu = 0: no tangential springs and no sliding), no dashpot.
-  const std::string file = write("energy.toml", start());
-  const ProtocolSpec spec = load_protocol(file);
-  PeriodicCellWing wing(spec);
-  StageRunner runner(wing, spec.run, temp_dir() + "/energy", file);
-  runner.quiet = true;
-  runner.load_model_state(*consolidated_);
-  Simulation& sim = wing.sim;
-  sim.materials[0].friction = 0.0;
-  sim.refresh_contact_properties();
-  const StageControl control = spec.stage_control();
-  auto run_steps = [&](const StageSpec& stage, int steps, bool book, double& work, double& damping) {
-    StageState state;
-    state.start_time = sim.time, state.start_step = sim.step;
-    wing.begin_stage(stage, state);
-    const double dt = sim.settings.time_step;
-    for (int n = 0; n < steps; ++n) {
-      wing.drive(stage, state, control);
-      const Vec3 gradient = sim.settings.periodic->velocity_gradient;
-      auto power = [&] {  // sum_c f . (L l) = -V sum_k sigma_kk L_kk
-        const CellStress c = measure_cell_stress(sim);
-        return -sim.settings.periodic->volume() *
-               (c.stress(0, 0) * gradient.x + c.stress(1, 1) * gradient.y + c.stress(2, 2) * gradient.z);
-      };
-      const double power_before = book ? power() : 0.0;
-      const std::vector<Vec3> force = sim.particles.force, torque = sim.particles.torque;
-      const std::vector<Vec3> velocity = sim.particles.velocity, spin = sim.particles.angular_velocity;
-      sim.advance();
-      if (!book) continue;
-      work += 0.5 * dt * (power_before + power());
+  //   stored             the change of the normal-spring energy, of the tangential springs
+  //                        |F_s|^2 / (2 k_t) and of the kinetic energy of the velocities
+  //                        relative to the flow.
+  // At the test friction (0.3) and frictionless (D_f = 0 exactly); no dashpot.
+  for (const double friction : {0.3, 0.0}) {
+    const std::string file = write("energy.toml", start());
+    const ProtocolSpec spec = load_protocol(file);
+    PeriodicCellWing wing(spec);
+    StageRunner runner(wing, spec.run, temp_dir() + "/energy", file);
+    runner.quiet = true;
+    runner.load_model_state(*consolidated_);
+    Simulation& sim = wing.sim;
+    sim.materials[0].friction = friction;
+    sim.refresh_contact_properties();
+    const StageControl control = spec.stage_control();
+    auto tangential_energy = [&] {
+      double e = 0.0;
       const Particles& p = sim.particles;
-      for (std::size_t i = 0; i < p.size(); ++i) {
-        const Vec3 damping_force = (p.velocity[i] - velocity[i]) * (p.mass[i] / dt) - force[i];
-        const Vec3 damping_torque = (p.angular_velocity[i] - spin[i]) * (p.inertia[i] / dt) - torque[i];
-        damping -= dt * (dot(damping_force, p.velocity[i]) + dot(damping_torque, p.angular_velocity[i]));
+      ContactView(sim).for_each_pair([&](const PairContact& c) {
+        const double r = p.radius[c.i] * p.radius[c.j] / (p.radius[c.i] + p.radius[c.j]);
+        const double kt = HertzMindlin::elastic(sim.pair_properties()(p.material[c.i], p.material[c.j]), r, c.overlap)
+                              .tangential_stiffness;
+        e += norm2(c.shear_force) / (2 * kt);
+      });
+      return e;
+    };
+    auto run_steps = [&](const StageSpec& stage, int steps, bool book, double& work, double& damping) {
+      StageState state;
+      state.start_time = sim.time, state.start_step = sim.step;
+      wing.begin_stage(stage, state);
+      const double dt = sim.settings.time_step;
+      for (int n = 0; n < steps; ++n) {
+        wing.drive(stage, state, control);
+        const Vec3 gradient = sim.settings.periodic->velocity_gradient;
+        auto power = [&] {  // sum_c f . (L l) = -V sum_k sigma_kk L_kk
+          const CellStress c = measure_cell_stress(sim);
+          return -sim.settings.periodic->volume() *
+                 (c.stress(0, 0) * gradient.x + c.stress(1, 1) * gradient.y + c.stress(2, 2) * gradient.z);
+        };
+        const double power_before = book ? power() : 0.0;
+        const std::vector<Vec3> force = sim.particles.force, torque = sim.particles.torque;
+        const std::vector<Vec3> velocity = sim.particles.velocity, spin = sim.particles.angular_velocity;
+        sim.advance();
+        if (!book) continue;
+        work += 0.5 * dt * (power_before + power());
+        const Particles& p = sim.particles;
+        for (std::size_t i = 0; i < p.size(); ++i) {
+          const Vec3 damping_force = (p.velocity[i] - velocity[i]) * (p.mass[i] / dt) - force[i];
+          const Vec3 damping_torque = (p.angular_velocity[i] - spin[i]) * (p.inertia[i] / dt) - torque[i];
+          damping -= dt * (dot(damping_force, p.velocity[i]) + dot(damping_torque, p.angular_velocity[i]));
+        }
       }
-    }
-  };
-  double work = 0.0, damping = 0.0;
-  StageSpec settle;  // the history of the frictional state dropped, at p'0
-  settle.type = StageType::isotropic;
-  settle.mean_stress = 200e3;
-  run_steps(settle, 2000, false, work, damping);
-  const double elastic0 = sim.elastic_energy(), kinetic0 = sim.kinetic_energy();
-  const CellMeasures m0 = wing.measure();
-  StageSpec drained;
-  drained.type = StageType::drained;
-  drained.axial_strain_rate = 20.0;
-  run_steps(drained, 8000, true, work, damping);
-  const double elastic = sim.elastic_energy() - elastic0, kinetic = sim.kinetic_energy() - kinetic0;
-  const CellMeasures m1 = wing.measure();
-  const double balance = elastic + kinetic + damping;
-  std::printf("  drained, %.3f %% axial strain, q %.1f -> %.1f kPa: work of the cell %.6e J; elastic %+.6e J, kinetic "
-              "%+.6e J, damping %.6e J, sum %.6e J: difference %.3f %% of the work (tolerance 1 %%)\n",
-              100 * (1 - m1.length.z / m0.length.z), m0.contacts.deviator / 1e3, m1.contacts.deviator / 1e3, work,
-              elastic, kinetic, damping, balance, 100 * std::abs(balance - work) / std::abs(work));
-  EXPECT_GT(work, 0.0);
-  EXPECT_GT(damping, 0.0);
-  EXPECT_LT(std::abs(balance - work), 0.01 * std::abs(work));
+    };
+    double work = 0.0, damping = 0.0;
+    StageSpec settle;  // at p'0, the history of the new friction settled
+    settle.type = StageType::isotropic;
+    settle.mean_stress = 200e3;
+    run_steps(settle, 2000, false, work, damping);
+    const double elastic0 = sim.elastic_energy(), tangential0 = tangential_energy(), kinetic0 = sim.kinetic_energy();
+    const double friction0 = sim.friction_dissipation;
+    const CellMeasures m0 = wing.measure();
+    StageSpec drained;
+    drained.type = StageType::drained;
+    drained.axial_strain_rate = 20.0;
+    run_steps(drained, 8000, true, work, damping);
+    const double elastic = sim.elastic_energy() - elastic0, tangential = tangential_energy() - tangential0;
+    const double kinetic = sim.kinetic_energy() - kinetic0, dissipated = sim.friction_dissipation - friction0;
+    const CellMeasures m1 = wing.measure();
+    const double balance = elastic + tangential + kinetic + dissipated + damping;
+    std::printf("  friction %.1f, drained to %.3f %% axial strain, q %.1f -> %.1f kPa: work of the cell %.6e J = "
+                "normal springs %+.4e + tangential springs %+.4e + kinetic %+.4e + friction %.4e + damping %.4e "
+                "= %.6e J: difference %.3f %% of the work (tolerance 1 %%)\n",
+                friction, 100 * (1 - m1.length.z / m0.length.z), m0.contacts.deviator / 1e3,
+                m1.contacts.deviator / 1e3, work, elastic, tangential, kinetic, dissipated, damping, balance,
+                100 * std::abs(balance - work) / std::abs(work));
+    EXPECT_GT(work, 0.0);
+    EXPECT_GT(damping, 0.0);
+    if (friction > 0) EXPECT_GT(dissipated, 0.01 * work);  // friction matters in the balance
+    else EXPECT_EQ(dissipated, 0.0);
+    EXPECT_LT(std::abs(balance - work), 0.01 * std::abs(work));
+  }
 }

@@ -163,7 +163,8 @@ void PeriodicCellWing::write_lab_state(BinaryWriter& w) const {
 
 void PeriodicCellWing::read_lab_state(BinaryReader& r) {
   if (r.pod<std::uint32_t>() != kCellLabStateVersion)
-    throw std::runtime_error("state: not a periodic-cell state (unsupported lab block version)");
+    throw std::runtime_error("state: not a periodic-cell state (unsupported lab block version; a cylinder state "
+                             "needs boundary = \"rigid_walls\")");
   CellLabState s;
   s.reference_length = r.pod<Vec3>(); s.mean_diameter = r.pod<double>(); s.max_diameter = r.pod<double>();
   s.density_scaling = r.pod<double>(); s.grain_friction = r.pod<double>(); s.random_state = r.pod<std::uint64_t>();

@@ -177,7 +177,9 @@ void TriaxialWing::write_lab_state(BinaryWriter& w) const {
 }
 
 void TriaxialWing::read_lab_state(BinaryReader& r) {
-  if (r.pod<std::uint32_t>() != kLabStateVersion) throw std::runtime_error("state: unsupported triaxial block version");
+  if (r.pod<std::uint32_t>() != kLabStateVersion)
+    throw std::runtime_error("state: not a cylinder state (unsupported triaxial block version; a periodic-cell state "
+                             "needs boundary = \"periodic\")");
   LabState s;
   s.cell.bottom = r.pod<std::uint64_t>(); s.cell.top = r.pod<std::uint64_t>(); s.cell.lateral = r.pod<std::uint64_t>();
   s.reference_height = r.pod<double>(); s.reference_radius = r.pod<double>();
