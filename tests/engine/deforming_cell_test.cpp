@@ -11,6 +11,8 @@
 //   - The neighbour list never misses a contact: a dense assembly compressed on one axis gives
 //     bit-identical results with a skin of 2 % and of 40 % of the spacing, and with a list
 //     rebuilt every step (skin 0).
+//   - compression alone (no motion relative to the flow) closing gaps wider than the skin is
+//     seen by the Verlet check: the same run as with a list rebuilt every step;
 //   - 1 and 2 threads give bit-identical results (above the parallel threshold).
 //   - A state file holds the cell's size and velocity gradient: a run saved and reloaded mid-way
 //     continues bit for bit.
@@ -167,6 +169,43 @@ TEST(DeformingCell, NeighbourListNeverMissesAContact) {
   expect_identical(every_step, large);
   EXPECT_LT(large.neighbors.build_count, 100u);  // the skin does save builds
   EXPECT_GT(large.contact_count(), 100u);  // a dense assembly: the list really matters
+}
+
+TEST(DeformingCell, CompressionAloneClosesGapsTheSkinMustSee) {
+  // A simple cubic lattice at rest, gaps of 2 % of the spacing, skin 1 % (no pair listed across a
+  // gap), compressed along z by 5 %: no particle moves relative to the flow, yet the gaps along z
+  // close. The Verlet check must rebuild on the cell's compression alone (docs/physics.md §13.2):
+  // the run equals the one rebuilt every step (skin 0), bit for bit, and the contacts appear.
+  auto run = [](double skin_fraction) {
+    Simulation sim;
+    sim.materials = {grain_material(0.3)};
+    const int per_edge = 6;
+    const double spacing = kEdge / per_edge, r = 0.49 * spacing;
+    for (int ix = 0; ix < per_edge; ++ix)
+      for (int iy = 0; iy < per_edge; ++iy)
+        for (int iz = 0; iz < per_edge; ++iz)
+          sim.particles.add({(ix + 0.5) * spacing, (iy + 0.5) * spacing, (iz + 0.5) * spacing}, r, {}, {}, 0,
+                            sim.materials[0].density);
+    sim.settings.time_step = 0.25 * rayleigh_time_step(r, 2650, 12e9, 0.15);
+    sim.settings.skin = skin_fraction * spacing;
+    sim.settings.sort_every = 0;
+    PeriodicBox box;
+    box.hi = {kEdge, kEdge, kEdge};
+    const int steps = 2000;
+    box.velocity_gradient = {0.0, 0.0, -0.05 / (steps * sim.settings.time_step)};  // 5 % over the run
+    sim.settings.periodic = box;
+    sim.initialize();
+    for (int s = 0; s < steps; ++s) sim.advance();
+    return sim;
+  };
+  const Simulation every_step = run(0.0), with_skin = run(0.01);
+  std::printf("  contacts after 5 %% compression: %zu (skin 0, %llu builds) and %zu (skin 1 %%, %llu builds); "
+              "expected %d\n",
+              every_step.contact_count(), static_cast<unsigned long long>(every_step.neighbors.build_count),
+              with_skin.contact_count(), static_cast<unsigned long long>(with_skin.neighbors.build_count), 6 * 6 * 6);
+  EXPECT_EQ(every_step.contact_count(), 216u);  // one contact along z per particle
+  expect_identical(every_step, with_skin);
+  EXPECT_LT(with_skin.neighbors.build_count, 1000u);
 }
 
 TEST(DeformingCell, ThreadCountDoesNotChangeTheResult) {
