@@ -298,7 +298,30 @@ void bind_engine(py::module_& m) {
             s.settings.periodic = PeriodicBox{to_vec3(lo), to_vec3(hi), periodic};
           },
           py::arg("lo"), py::arg("hi"), py::arg("periodic") = std::array<bool, 3>{true, true, true},
-          "A cuboid periodic cell [lo, hi), m (before initialize())");
+          "A cuboid periodic cell [lo, hi), m (before initialize())")
+      .def_property(
+          "velocity_gradient",
+          [](const Simulation& s) {
+            if (!s.settings.periodic) throw py::value_error("no periodic cell (set_periodic_box first)");
+            return from_vec3(s.settings.periodic->velocity_gradient);
+          },
+          [](Simulation& s, const Vec& l) {
+            if (!s.settings.periodic) throw py::value_error("no periodic cell (set_periodic_box first)");
+            s.settings.periodic->velocity_gradient = to_vec3(l);
+          },
+          "diagonal velocity gradient of the periodic cell (L_xx, L_yy, L_zz), 1/s, extension positive: the cell "
+          "deforms and carries the particles with its flow (docs/physics.md §13.1)")
+      .def_property_readonly(
+          "periodic_box",
+          [](const Simulation& s) -> py::object {
+            if (!s.settings.periodic) return py::none();
+            return py::make_tuple(from_vec3(s.settings.periodic->lo), from_vec3(s.settings.periodic->hi));
+          },
+          "(lo, hi) of the periodic cell now, m, or None")
+      .def_property_readonly(
+          "friction_dissipation", [](const Simulation& s) { return s.friction_dissipation; },
+          "J, energy dissipated by Coulomb sliding at the particle contacts since the model was built or loaded "
+          "(docs/physics.md §13.6)");
 
   sim.def("add_material", &add_material, py::arg("name"), py::arg("density"), py::arg("shear_modulus"),
           py::arg("poisson_ratio"), py::arg("friction"), py::arg("restitution") = 1.0, py::arg("normal_stiffness") = 0.0,

@@ -206,3 +206,30 @@ def test_views_stay_valid_across_spatial_sorts_and_ids_follow_the_rows():
     by_id = np.empty_like(positions)
     by_id[row_ids] = positions
     np.testing.assert_allclose(by_id, lattice[order] + 20 * 1e-7 * velocities, rtol=0, atol=1e-15)
+
+
+def test_periodic_cell_carries_particles_with_its_velocity_gradient():
+    """Affine flow (docs/physics.md §13.1): spheres far apart at rest keep their fractional
+    coordinates in a deforming cell (to round-off, 1e-12), and their velocities stay zero."""
+    sim = grainlab.Simulation()
+    sim.add_material("grain", density=RHO, shear_modulus=G, poisson_ratio=NU, friction=0.3)
+    edge, radius = 1e-3, 5e-5
+    for x in (0.1, 0.4, 0.7):
+        sim.add_sphere((x * edge, (1 - x) * edge, 0.5 * edge), radius)
+    sim.set_periodic_box((0, 0, 0), (edge, edge, edge))
+    sim.velocity_gradient = (200.0, -100.0, 50.0)
+    sim.time_step = 1e-7
+    sim.skin = 1e-5
+    sim.initialize()
+    start = np.array(sim.positions) / edge
+    for _ in range(1000):
+        sim.advance()
+    lo, hi = sim.periodic_box
+    fraction = (np.array(sim.positions) - np.array(lo)) / (np.array(hi) - np.array(lo))
+    drift = np.abs(fraction - start).max()
+    print(f"\n  deforming cell from Python: edges {np.array(hi) - np.array(lo)} m, fractional drift {drift:.2e}")
+    assert drift < 1e-12
+    assert np.all(np.array(sim.velocities) == 0.0)
+    assert sim.velocity_gradient == pytest.approx((200.0, -100.0, 50.0))
+    assert hi[0] - lo[0] == pytest.approx(edge * (1 + 1e-7 * 200.0) ** 1000, rel=1e-12)
+    assert sim.friction_dissipation == 0.0
