@@ -102,8 +102,11 @@ def main(argv):
         "/usr/bin/python3 scripts/boundary_study.py runs/boundary-cylinder runs/boundary-cell -o docs/boundary-study.md",
         "```",
         "",
-        f"CPU: {cpu_model()} (`lscpu`), one thread per run. Wall-clock seconds: "
-        + ", ".join(f"{r['name']} {fmt(r['wall_seconds'], 0)}" for r in runs) + ".",
+        f"CPU: {cpu_model()} (`lscpu`), {os.cpu_count()} cores, one thread per run. Wall-clock seconds "
+        "(preparation included; they depend on what else the machine ran): "
+        + ", ".join(f"{r['name']} {fmt(r['wall_seconds'], 0)}" for r in runs) + ". The cell's servo measures "
+        "the contact stress before every step, a second pass over the contacts that takes about 40 % of the "
+        "cell's step (perf, 300 spheres).",
         "",
         "Stresses are the contact stresses Σ f⊗l / V (paper eq. 1) in both boundaries: over the chamber "
         "volume in the cylinder, over the cell volume in the periodic cell (docs/physics.md §5.1, §13.4). "
