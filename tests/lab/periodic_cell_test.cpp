@@ -169,6 +169,14 @@ axial_strain = 0.006
   EXPECT_LT(worst, 0.005);
   EXPECT_LT(worst_difference, 0.005);
   EXPECT_GT(q_end, 50.0);  // the specimen was really sheared
+  // W2^P in the cell (docs/physics.md §13.4): positive while the specimen hardens; the first
+  // negative window, if any, comes near the peak (q above 100 kPa here, the peak about 140 kPa).
+  // Position differences taken without the minimum image turn it negative far earlier.
+  std::ifstream in(temp_dir() + "/drained/summary.json");
+  const nlohmann::json first = nlohmann::json::parse(in).at("stages").at(0).at("instability").at("first_negative");
+  const double q_first = first.is_null() ? q_end : first.at("q_kPa").get<double>();
+  std::printf("  first window with W2^P < 0 at q = %.1f kPa (expected above 100 kPa)\n", q_first);
+  EXPECT_GT(q_first, 100.0);
 }
 
 TEST_F(PeriodicCell, UndrainedKeepsTheVolume) {
