@@ -2,7 +2,8 @@
 // the cell (boundary = "periodic"), every stage type from that state, each with its expected
 // value and tolerance:
 //   - isotropic: a target of 200 kPa held within 0.5 % on each axis, at every series row;
-//   - drained: sigma_2 = sigma_3 = 200 kPa within 0.5 % on each lateral axis while q rises;
+//   - drained: sigma_2 = sigma_3 = 200 kPa within 0.5 % on each lateral axis while q rises, on
+//     the medium specimen and on a dense and a loose one (the servo's stability);
 //   - undrained: the volume constant to 1e-6 while p' changes;
 //   - CSD (both modes): q held within 1 % while p' falls;
 //   - constant p': p' within 1 % while q rises;
@@ -177,6 +178,45 @@ axial_strain = 0.006
   const double q_first = first.is_null() ? q_end : first.at("q_kPa").get<double>();
   std::printf("  first window with W2^P < 0 at q = %.1f kPa (expected above 100 kPa)\n", q_first);
   EXPECT_GT(q_first, 100.0);
+}
+
+TEST_F(PeriodicCell, ServoIsStableForDenseAndLooseSpecimens) {
+  // The same servo (alpha = 0.5) on a dense specimen (compacted frictionless) and a loose one
+  // (compacted at the test friction 0.3): the preparation ends on target and a drained stage
+  // holds sigma_xx = sigma_yy = 200 kPa within 0.5 %.
+  for (const double compaction_friction : {0.0, 0.3}) {
+    std::string specimen = kSpecimen;
+    specimen.replace(specimen.find("compaction_friction = 0.1"), 25,
+                     "compaction_friction = " + std::to_string(compaction_friction));
+    const std::string name = compaction_friction == 0.0 ? "dense" : "loose";
+    const std::string file = write(name + ".toml", specimen + kControl + R"(
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 20.0
+[stages.stop]
+axial_strain = 0.004
+)");
+    TriaxialTest t(load_protocol(file), temp_dir() + "/" + name);
+    t.quiet = true;
+    t.overwrite = true;
+    t.run();
+    double worst = 0.0;
+    std::size_t rows = 0;
+    for (const Row& r : read_series(temp_dir() + "/" + name + "/series.csv")) {
+      if (r.at("stage") != "shear") continue;
+      ++rows;
+      worst = std::max({worst, std::abs(number(r, "sxx_contacts_kPa") / 200.0 - 1.0),
+                        std::abs(number(r, "syy_contacts_kPa") / 200.0 - 1.0)});
+    }
+    const CellMeasures m = t.cell_measure();
+    std::printf("  %s (compaction friction %.1f): e0 = %.4f, drained over %zu rows: sigma_xx, sigma_yy within %.3f %% "
+                "of 200 kPa (tolerance 0.5 %%), q at the end %.1f kPa\n",
+                name.c_str(), compaction_friction, t.trials().front().void_ratio_chamber, rows, 100 * worst,
+                m.contacts.deviator / 1e3);
+    EXPECT_GE(rows, 5u) << name;
+    EXPECT_LT(worst, 0.005) << name;
+  }
 }
 
 TEST_F(PeriodicCell, UndrainedKeepsTheVolume) {
