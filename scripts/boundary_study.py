@@ -66,6 +66,7 @@ def describe(run_dir):
         "particles": prep["particles"],
         "e0_chamber": prep["void_ratio_chamber"],
         "e0_interior": prep["void_ratio_interior"],
+        "e0_target": prep.get("target_void_ratio"),
         "p0": prep.get("p_contacts_kPa"),
         "z0": prep["coordination"],
         "phi_d": prep["deviatoric_fabric"],
@@ -93,8 +94,8 @@ def main(argv):
         "# The boundary study: rigid-wall cylinder against periodic cell",
         "",
         "Written by `scripts/boundary_study.py` from two runs of the paper's CSD test (p'0 = 200 kPa, "
-        "q = 150 kPa held, e0 target 0.562, grading 0.15–0.30 mm, the same seed and protocol except the "
-        "boundary):",
+        f"q = 150 kPa held, e0 target {runs[0]['e0_target']} in both, grading 0.15–0.30 mm, the same seed and "
+        "protocol except the boundary):",
         "",
         "```",
         "grainlab run examples/boundary-study/cylinder.toml -o runs/boundary-cylinder",
