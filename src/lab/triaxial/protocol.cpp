@@ -217,7 +217,12 @@ ProtocolSpec load_protocol(const std::string& file) {
   if (has_specimen == has_start)
     root.fail(has_start ? "start" : "specimen", "give exactly one of [specimen] (prepare a new one) or [start] (saved state)");
   const double max_stress = p.grain.shear_modulus;
+  auto read_boundary = [&](TableReader& t) {
+    p.boundary = t.choice("boundary", {"rigid_walls", "periodic"}, "rigid_walls") == "periodic" ? Boundary::periodic
+                                                                                                : Boundary::rigid_walls;
+  };
   if (auto t = root.table("specimen")) {
+    read_boundary(*t);
     p.specimen = read_specimen(*t, max_stress);
   }
   if (auto t = root.table("compaction_servo")) p.preparation_servo = read_servo(*t, p.preparation_servo);
@@ -225,6 +230,7 @@ ProtocolSpec load_protocol(const std::string& file) {
     p.start_state = t->string("state");
     if (p.start_state.empty()) t->fail("state", "must name a state file");
     p.start_state_location = t->location("state");
+    read_boundary(*t);
     t->reject_unknown_keys();
   }
   std::size_t index = 0;
