@@ -186,6 +186,7 @@ def test_study_on_slurm_keeps_dependencies_resumes_at_the_time_limit_and_matches
     failing_ids = sorted(set(i.split("_")[0] for i in submissions(failing_dir)[-1]["slurm_jobs"].values()))
 
     wait_for_slurm(ids + failing_ids, timeout_s=480)
+    time.sleep(3)  # the accounting records of the last jobs reach slurmdbd a moment after they end
 
     rows = sacct(ids)
     print("\nsacct of the study on Slurm:")
@@ -228,11 +229,12 @@ def test_study_on_slurm_keeps_dependencies_resumes_at_the_time_limit_and_matches
     # The failing preparation: FAILED, its tests and the report never ran (cancelled by
     # Slurm, --kill-on-invalid-dep), and --status names its log.
     failing_sub = submissions(failing_dir)[-1]
-    failing_rows = {r["id"]: r for r in sacct(failing_ids)}
-    assert failing_rows[failing_sub["study_jobs"]["prepare-unreachable"]]["state"] == "FAILED"
-    for r in failing_rows.values():
-        if r["name"] != "grainlab-prepare-unreachable":
-            assert r["state"] == "CANCELLED" and r["start"] in ("None", "Unknown") or r["elapsed"] == "00:00:00", r
+    prep_id = failing_sub["study_jobs"]["prepare-unreachable"]
+    failing_rows = sacct(failing_ids)
+    assert [r["state"] for r in failing_rows if r["id"] == prep_id] == ["FAILED"], failing_rows
+    for r in failing_rows:
+        if r["id"] != prep_id:  # the test array and the report: cancelled, never started
+            assert r["state"] == "CANCELLED" and r["elapsed"] == "00:00:00", r
     status = grainlab("study", failing_dir, "--status").stdout
     assert re.search(r"prepare-unreachable +preparation +failed .*failed: see .*prepare-unreachable\.log", status), status
     assert not os.path.exists(os.path.join(failing_dir, "runs", "never"))
