@@ -146,10 +146,11 @@ void Simulation::reorder_particles(const std::vector<std::uint32_t>& order) {
     }
   }
   particles.permute(order);
-  // The pair list around the new order (the wall lists keep their particles, renumbered).
-  if (settings.periodic)
-    for (Vec3& x : particles.position) x = settings.periodic->wrap(x);
-  neighbors.build(particles.position, particles.radius, settings.skin, settings.periodic, settings.threads);
+  // The pair list and the wall lists around the new order. The walls' lists are searched again
+  // too: the build resets every particle's reference position for the skin/2 check, so lists
+  // kept from an earlier build would miss a particle that has since drifted towards a wall
+  // (tests/engine/sort_wall_candidates_test.cpp). Their history follows the renumbered particles.
+  rebuild_neighbors();
   pair_results_valid_ = false;
 }
 

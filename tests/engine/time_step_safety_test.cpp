@@ -1,7 +1,7 @@
 // How large a time step the leapfrog holds in a dense, jammed Hertz packing (the state every
 // triaxial stage runs in): the total energy of an undamped, frictionless, overlapping lattice in
 // a periodic cell, over 20,000 steps at 0.25, 0.35 and 0.5 of the Rayleigh step of the smallest
-// sphere (docs/physics.md §10). Leapfrog is symplectic: the energy error oscillates without
+// sphere (docs/physics.md §3.1). Leapfrog is symplectic: the energy error oscillates without
 // drift and its amplitude scales with dt^2 (Hairer, Lubich & Wanner 2003, Geometric Numerical
 // Integration, ch. IX), which the ratios below check.
 #include <gtest/gtest.h>
