@@ -62,4 +62,27 @@ std::string search_compaction_friction(const ProtocolSpec& spec, const std::func
       spec.file, target, s.max_trials, e_best, mu_best));
 }
 
+void run_compaction_trial(StageRunner& runner, Simulation& sim, const ProtocolSpec& spec, double friction,
+                          double test_friction) {
+  sim.materials[0].friction = friction;
+  sim.refresh_contact_properties();
+  sim.settings.local_damping = spec.specimen->compaction_damping;
+  StageSpec compaction;
+  compaction.name = "compaction";
+  compaction.type = StageType::isotropic;
+  compaction.mean_stress = spec.specimen->confining_stress;
+  compaction.stop.equilibrium = true;
+  StageControl control;
+  control.servo = spec.preparation_servo;
+  control.stress_tolerance = spec.specimen->stress_tolerance;
+  control.unbalanced_force_limit = spec.specimen->compaction_unbalanced_force_limit;
+  runner.run_stage(compaction, 0, control);
+  sim.materials[0].friction = test_friction;
+  sim.refresh_contact_properties();
+  sim.settings.local_damping = spec.local_damping;
+  compaction.name = "re-equilibration";
+  control.unbalanced_force_limit = spec.specimen->unbalanced_force_limit;
+  runner.run_stage(compaction, 0, control);
+}
+
 }  // namespace grainlab

@@ -6,6 +6,8 @@
 #include <functional>
 #include <string>
 
+#include "engine/simulation.hpp"
+#include "lab/stage_runner.hpp"
 #include "lab/triaxial/protocol.hpp"
 
 namespace grainlab {
@@ -18,5 +20,14 @@ namespace grainlab {
 // for an unreachable target or when max_trials are spent.
 std::string search_compaction_friction(const ProtocolSpec& spec, const std::function<double(double)>& trial,
                                        const std::function<std::pair<double, double>()>& closest);
+
+// One compaction trial on the runner's model `sim` (holding the assembly to compact): the grains
+// at `friction`, local damping specimen.compaction_damping, an isotropic stage to p'0 with the
+// preparation servo and the looser compaction equilibrium criterion; then the test friction
+// `test_friction` and the run's damping restored and the specimen re-equilibrated under the same
+// stress (the usual practice; YADE's TriaxialTest compacts at compactionFrictionDeg the same way).
+// Every boundary's preparer calls it with its own model and measures the result itself.
+void run_compaction_trial(StageRunner& runner, Simulation& sim, const ProtocolSpec& spec, double friction,
+                          double test_friction);
 
 }  // namespace grainlab

@@ -4,16 +4,6 @@
 
 namespace grainlab {
 
-namespace {
-
-inline Eigen::Matrix3d outer(const Vec3& a, const Vec3& b) {
-  Eigen::Matrix3d m;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) m(i, j) = a[i] * b[j];
-  return m;
-}
-
-}  // namespace
 
 ContactStressSums contact_stress_sums(const Simulation& sim) {
   ContactStressSums s;

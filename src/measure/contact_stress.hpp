@@ -9,6 +9,14 @@
 
 namespace grainlab {
 
+// a (x) b, the dyadic product of two vectors.
+inline Eigen::Matrix3d outer(const Vec3& a, const Vec3& b) {
+  Eigen::Matrix3d m;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) m(i, j) = a[i] * b[j];
+  return m;
+}
+
 struct ContactStressSums {
   // sum_c f (x) l over particle–particle contacts (l = x_j - x_i, f = force on j), N m.
   Eigen::Matrix3d pairs = Eigen::Matrix3d::Zero();

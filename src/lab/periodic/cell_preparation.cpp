@@ -73,7 +73,7 @@ nlohmann::json CellPreparation::run() {
   lab.density_scaling = spec_.density_scaling;
   const double void_ratio_for_size = s.target_void_ratio.value_or(0.6);
   const double edge_final = std::cbrt(plan.solid_volume * (1 + void_ratio_for_size));
-  const double skin = 0.2 * (0.5 * plan.d_min);
+  const double skin = verlet_skin(spec_.run.skin_factor.value_or(kDefaultSkinFactor), plan.d_min);
   // Minimum image needs every cutoff below half the edge (geometry/neighbor_list.hpp), with a
   // margin for the compaction's overshoot.
   if (edge_final < 2.5 * (plan.d_max + skin))
@@ -157,33 +157,13 @@ nlohmann::json CellPreparation::run() {
   return report;
 }
 
-// Compaction to p'0 at `friction` with the preparation servo and a looser equilibrium
-// criterion, then the test friction restored and the specimen re-equilibrated under the same
-// stress (as the cylinder's, lab/triaxial/preparation.cpp).
+// One compaction trial (lab/friction_search) on a copy of the gas; the model is restored after.
 PreparationTrial CellPreparation::compaction_trial(const Simulation& gas, double friction, Simulation& out) {
   const auto start = Clock::now();
   Simulation keep = std::move(sim);
   sim = gas;
   const std::uint64_t step0 = sim.step;
-  sim.materials[0].friction = friction;
-  sim.refresh_contact_properties();
-  sim.settings.local_damping = spec_.specimen->compaction_damping;
-  StageSpec compaction;
-  compaction.name = "compaction";
-  compaction.type = StageType::isotropic;
-  compaction.mean_stress = spec_.specimen->confining_stress;
-  compaction.stop.equilibrium = true;
-  StageControl control;
-  control.servo = spec_.preparation_servo;
-  control.stress_tolerance = spec_.specimen->stress_tolerance;
-  control.unbalanced_force_limit = spec_.specimen->compaction_unbalanced_force_limit;
-  runner_.run_stage(compaction, 0, control);
-  sim.materials[0].friction = wing_.lab.grain_friction;
-  sim.refresh_contact_properties();
-  sim.settings.local_damping = spec_.local_damping;
-  compaction.name = "re-equilibration";
-  control.unbalanced_force_limit = spec_.specimen->unbalanced_force_limit;
-  runner_.run_stage(compaction, 0, control);
+  run_compaction_trial(runner_, sim, spec_, friction, wing_.lab.grain_friction);
   const CellMeasures m = wing_.measure();
   const PreparationTrial trial{friction, m.void_ratio, m.void_ratio, sim.step - step0, seconds_since(start)};
   out = std::move(sim);

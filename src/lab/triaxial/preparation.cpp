@@ -117,7 +117,7 @@ nlohmann::json SpecimenPreparation::run() {
     }
     sim.settings.time_step = plan.time_step;
     sim.settings.local_damping = spec_.local_damping;
-    sim.settings.skin = 0.2 * (0.5 * d_min);
+    sim.settings.skin = verlet_skin(spec_.run.skin_factor.value_or(kDefaultSkinFactor), d_min);
     sim.settings.threads = spec_.run.threads;
     sim.initialize();
 
@@ -233,28 +233,7 @@ void SpecimenPreparation::compaction_trial(const Simulation& grown, double frict
   Simulation keep = std::move(sim);
   sim = grown;
   const std::uint64_t step0 = sim.step;
-  sim.materials[0].friction = friction;
-  sim.refresh_contact_properties();
-  sim.settings.local_damping = spec_.specimen->compaction_damping;
-  // Compaction to p'0 at the reduced friction, with the preparation servo and a looser
-  // equilibrium criterion; then the test friction restored and the specimen re-equilibrated
-  // under the same stress (the usual practice).
-  StageSpec compaction;
-  compaction.name = "compaction";
-  compaction.type = StageType::isotropic;
-  compaction.mean_stress = spec_.specimen->confining_stress;
-  compaction.stop.equilibrium = true;
-  StageControl control;
-  control.servo = spec_.preparation_servo;
-  control.stress_tolerance = spec_.specimen->stress_tolerance;
-  control.unbalanced_force_limit = spec_.specimen->compaction_unbalanced_force_limit;
-  runner_.run_stage(compaction, 0, control);
-  sim.materials[0].friction = lab.grain_friction;
-  sim.refresh_contact_properties();
-  sim.settings.local_damping = spec_.local_damping;
-  compaction.name = "re-equilibration";
-  control.unbalanced_force_limit = spec_.specimen->unbalanced_force_limit;
-  runner_.run_stage(compaction, 0, control);
+  run_compaction_trial(runner_, sim, spec_, friction, lab.grain_friction);  // lab/friction_search
   const TriaxialMeasures m = wing_.measure();
   trial = {friction, m.void_ratio_chamber, m.void_ratio_interior, sim.step - step0, seconds_since(start)};
   out = std::move(sim);
