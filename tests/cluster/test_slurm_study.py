@@ -18,20 +18,14 @@ BINARY = os.environ["GRAINLAB_BINARY"]
 SOURCE = os.environ["GRAINLAB_SOURCE_DIR"]
 ENV = dict(os.environ, GRAINLAB_REPORT_SCRIPT=os.path.join(SOURCE, "scripts", "study_report.py"))
 
-SPECIMENS = """
-[protocol.specimen]
-particles = 400
-grading_diameter_mm = [0.15, 0.30]
-grading_passing_percent = [0.0, 100.0]
-allow_small_diameter_ratio = true
-p0_kPa = 200.0
-growth_steps = 2000
 
-[protocol.output]
-every = 200
-checkpoint_every = 2000
-progress_seconds = 1.0
-"""
+def support(name):
+    """A file of the tests' shared tiny study (tests/support/)."""
+    with open(os.path.join(SOURCE, "tests", "support", name)) as f:
+        return f.read()
+
+
+SPECIMENS = support("tiny-study-protocol.toml")
 
 STUDY = """
 [study]
@@ -42,29 +36,7 @@ time_limit = "1"        # minute: the slow test runs longer and is requeued
 signal_seconds = 20      # Slurm signals up to 30 s (its check interval) earlier: 10-40 s into a job
 cpus_per_job = 1
 max_restarts = 30
-""" + SPECIMENS + """
-[[specimens]]
-name = "dense"
-compaction_friction = 0.0
-
-[[specimens]]
-name = "loose"
-compaction_friction = 0.3
-seed = 2
-
-[[stages]]
-name = "drained"
-type = "drained"
-axial_strain_rate = 5.0
-stop = { q_kPa = 60.0, axial_strain = 0.05 }
-
-[[stages]]
-name = "csd"
-type = "csd"
-csd_mode = "mean_stress_ramp"
-mean_stress_rate_kPa_s = 40000.0
-stop = { q_below_fraction = 0.8, max_steps = 20000 }
-
+""" + SPECIMENS + support("tiny-study-csd.toml") + """
 [[tests]]
 name = "dense-q60"
 specimen = "dense"

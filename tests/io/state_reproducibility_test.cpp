@@ -22,6 +22,7 @@
 #include "lab/triaxial/triaxial_lab.hpp"
 #include "support/files.hpp"
 #include "support/models.hpp"
+#include "support/tiny_specimen.hpp"
 
 using namespace grainlab;
 
@@ -32,16 +33,7 @@ std::string temp_dir() { return grainlab::test::temp_folder("grainlab-reproducib
 // The small specimen of tests/lab/triaxial_protocol_test.cpp (400 spheres, D/d_max ~ 5 with
 // the override), a drained stage to q = 40 kPa and a CSD ramp of 600 steps, with periodic
 // checkpoints (every 500 steps, all kept) and ParaView snapshots (in the run block).
-const char* kProtocol = R"(
-[specimen]
-particles = 400
-grading_diameter_mm = [0.15, 0.30]
-grading_passing_percent = [0.0, 100.0]
-allow_small_diameter_ratio = true
-p0_kPa = 200.0
-compaction_friction = 0.1
-growth_steps = 2000
-seed = 3
+const std::string kProtocol = grainlab::test::tiny_specimen(3) + R"(
 
 [[stages]]
 name = "shear"

@@ -13,6 +13,7 @@
 
 #include "support/files.hpp"
 #include "support/process.hpp"
+#include "support/tiny_specimen.hpp"
 
 namespace {
 
@@ -31,16 +32,7 @@ const std::string kBinary = GRAINLAB_BINARY;
 TEST(Resume, AfterSigintAndSigkillSeriesIsIdenticalAndCorruptCheckpointsAreRefused) {
   const std::string d = dir();
   std::filesystem::remove_all(d + "/prep");
-  std::ofstream(d + "/prep.toml") << R"(
-[specimen]
-particles = 400
-grading_diameter_mm = [0.15, 0.30]
-grading_passing_percent = [0.0, 100.0]
-allow_small_diameter_ratio = true
-p0_kPa = 200.0
-compaction_friction = 0.1
-growth_steps = 2000
-)";
+  std::ofstream(d + "/prep.toml") << grainlab::test::kTinySpecimen;
   ASSERT_EQ(shell(kBinary + " run " + d + "/prep.toml -o " + d + "/prep > /dev/null"), 0);
   std::ofstream(d + "/test.toml") << "[start]\nstate = \"" + d + "/prep/consolidated.state\"\n" + R"(
 [[stages]]

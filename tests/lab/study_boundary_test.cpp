@@ -13,17 +13,10 @@ using namespace grainlab;
 
 TEST(StudyBoundary, TestsStartInTheBoundaryOfTheirSpecimen) {
   const std::string dir = grainlab::test::temp_folder("grainlab-study-boundary-tests");
-  const std::string file = grainlab::test::write_file(dir, "study.toml", R"(
-[study]
-title = "two boundaries"
-
-[protocol.specimen]
-particles = 400
-grading_diameter_mm = [0.15, 0.30]
-grading_passing_percent = [0.0, 100.0]
-allow_small_diameter_ratio = true
-p0_kPa = 200.0
-
+  const std::string file = grainlab::test::write_file(dir, "study.toml", "[study]\ntitle = \"two boundaries\"\n" +
+                                   grainlab::test::read_file(std::string(GRAINLAB_SOURCE_DIR) +
+                                                             "/tests/support/tiny-study-protocol.toml") +
+                                   R"(
 [[specimens]]
 name = "cell"
 boundary = "periodic"

@@ -15,6 +15,7 @@
 #include "measure/anisotropy.hpp"
 #include "measure/second_order_work.hpp"
 #include "support/files.hpp"
+#include "support/tiny_specimen.hpp"
 
 using namespace grainlab;
 
@@ -25,17 +26,7 @@ std::string write(const std::string& name, const std::string& text) {
   return grainlab::test::write_file(temp_dir(), name, text);
 }
 
-const char* kSpecimen = R"(
-[specimen]
-particles = 400
-grading_diameter_mm = [0.15, 0.30]
-grading_passing_percent = [0.0, 100.0]
-allow_small_diameter_ratio = true
-p0_kPa = 200.0
-compaction_friction = 0.1
-growth_steps = 2000
-seed = 3
-)";
+const std::string kSpecimen = grainlab::test::tiny_specimen(3);
 
 // The drained shearing stage most tests start with (the stop conditions follow it).
 const std::string kDrainedShear = "\n[[stages]]\nname = \"shear\"\ntype = \"drained\"\naxial_strain_rate = 5.0";

@@ -8,20 +8,11 @@
 
 #include "support/files.hpp"
 #include "support/process.hpp"
+#include "support/tiny_specimen.hpp"
 
 namespace grainlab::test {
 
 inline const std::string kGrainlab = GRAINLAB_BINARY;
-
-inline const char* kTinySpecimen = R"([specimen]
-particles = 400
-grading_diameter_mm = [0.15, 0.30]
-grading_passing_percent = [0.0, 100.0]
-allow_small_diameter_ratio = true
-p0_kPa = 200.0
-compaction_friction = 0.1
-growth_steps = 2000
-)";
 
 // The consolidated state of the tiny specimen (prepared on the first call, in a folder of this
 // process, removed when it exits: tests may run in parallel processes).
