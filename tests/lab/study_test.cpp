@@ -28,49 +28,11 @@ nlohmann::json load(const std::string& path) { return nlohmann::json::parse(grai
 const std::string kBinary = GRAINLAB_BINARY;
 const std::string kReportScript = std::string("GRAINLAB_REPORT_SCRIPT=") + GRAINLAB_SOURCE_DIR + "/scripts/study_report.py ";
 
-const char* kStudy = R"(
-[study]
-title = "tiny CSD study"
-
-[protocol.specimen]
-particles = 400
-grading_diameter_mm = [0.15, 0.30]
-grading_passing_percent = [0.0, 100.0]
-allow_small_diameter_ratio = true
-p0_kPa = 200.0
-growth_steps = 2000
-
-[protocol.output]
-every = 200
-checkpoint_every = 2000
-progress_seconds = 1.0
-
-[[specimens]]
-name = "dense"
-compaction_friction = 0.0
-
-[[specimens]]
-name = "loose"
-compaction_friction = 0.3
-seed = 2
-
-[[stages]]
-name = "drained"
-type = "drained"
-axial_strain_rate = 5.0
-[stages.stop]
-q_kPa = 1.0
-axial_strain = 0.05
-
-[[stages]]
-name = "csd"
-type = "csd"
-csd_mode = "mean_stress_ramp"
-mean_stress_rate_kPa_s = 40000.0
-[stages.stop]
-q_below_fraction = 0.8
-max_steps = 20000
-
+// The tiny study (tests/support/tiny-study-*.toml) with three tests and a figure group.
+const std::string kSupport = std::string(GRAINLAB_SOURCE_DIR) + "/tests/support/";
+const std::string kStudy = "[study]\ntitle = \"tiny CSD study\"\n" +
+                           grainlab::test::read_file(kSupport + "tiny-study-protocol.toml") +
+                           grainlab::test::read_file(kSupport + "tiny-study-csd.toml") + R"(
 [[tests]]
 name = "dense-q60"
 specimen = "dense"
@@ -171,6 +133,24 @@ TEST(Study, RunsJobsSideBySideAndTheReportHoldsTheJobsNumbers) {
   EXPECT_EQ(shell(kReportScript + kBinary + " study " + changed_file + " -o " + d + " --resume > " + log + " 2>&1"), 2);
   EXPECT_NE(grainlab::test::read_file(log).find("job 'dense-q80' differs"), std::string::npos)
       << grainlab::test::read_file(log);
+  EXPECT_EQ(grainlab::test::read_file(d + "/study.toml"), kStudy);  // the refused file was not taken
+
+  // A study extended by a test resumes: only the new test runs, and the directory's copy of the
+  // study file (which the report reads) is the extended one.
+  const std::string extended = kStudy + "\n[[tests]]\nname = \"loose-q40\"\nspecimen = \"loose\"\nq_kPa = 40.0\n";
+  const std::string extended_file = dir() + "/extended-study.toml";
+  std::ofstream(extended_file) << extended;
+  ASSERT_EQ(shell(kReportScript + kBinary + " study " + extended_file + " -o " + d + " --resume > " + log + " 2>&1"), 0)
+      << grainlab::test::read_file(log);
+  EXPECT_EQ(grainlab::test::read_file(d + "/study.toml"), extended);
+  const nlohmann::json after = load(d + "/study.json");
+  int sessions_of_old_jobs = 0;
+  for (const auto& j : after["jobs"]) {
+    EXPECT_EQ(j["status"], "done") << j["name"];
+    if (j["name"] != "loose-q40") sessions_of_old_jobs += j["sessions"].get<int>();
+  }
+  EXPECT_EQ(after["jobs"].size(), 6u);
+  EXPECT_EQ(sessions_of_old_jobs, 5);  // none of the five finished jobs ran again
 }
 
 TEST(Study, InterruptedAndResumedGivesTheSameReport) {

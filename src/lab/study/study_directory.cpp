@@ -59,7 +59,11 @@ OpenedStudy open_study(const std::string& file, const std::string& directory, St
                                     file, job.name, path));
     if (!exists || !fs::exists(path)) write_file_atomically(path, job.protocol_text);
   }
-  if (!exists) fs::copy_file(file, dir + "/study.toml", fs::copy_options::overwrite_existing);
+  // The directory's copy is the study as it now stands: its jobs were checked above to be those
+  // it started with, and a resumed study may add jobs (and report tables) to them.
+  const std::string copy = dir + "/study.toml";
+  std::error_code same_error;
+  if (!exists || !fs::equivalent(file, copy, same_error)) fs::copy_file(file, copy, fs::copy_options::overwrite_existing);
   update_study_state(dir, [&](nlohmann::json& s) {
     if (!exists) {
       s["study_file"] = fs::absolute(file).string();
