@@ -27,7 +27,7 @@ void permute_array(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
 const PairContactResults& Simulation::pair_results() const {
   if (!pair_results_valid_) {
     require_current_tables("pair_results");
-    evaluate_pair_contacts(particles, pair_table_, settings.contact_law, neighbors, pair_results_, settings.threads);
+    evaluate_pair_contacts(particles, pair_table_, settings.contact_law, neighbors, pair_results_, loop_threads());
     pair_results_valid_ = true;
   }
   return pair_results_;
@@ -67,7 +67,7 @@ void Simulation::initialize() {
 void Simulation::rebuild_neighbors() {
   if (settings.periodic)
     for (Vec3& x : particles.position) x = settings.periodic->wrap(x);
-  neighbors.build(particles.position, particles.radius, settings.skin, settings.periodic, settings.threads);
+  neighbors.build(particles.position, particles.radius, settings.skin, settings.periodic, loop_threads());
   for (Wall& w : walls) {
     w.candidates.assign(find_wall_candidates(w, particles, settings.skin));
     w.travel_since_build = 0.0;
@@ -161,14 +161,14 @@ void Simulation::invalidate_neighbors() {
 
 void Simulation::compute_pair_forces() {
   friction_dissipation += accumulate_pair_forces(particles, pair_table_, settings.contact_law, settings.time_step,
-                                                 neighbors, cross_pair_forces_, settings.threads);
+                                                 neighbors, cross_pair_forces_, loop_threads());
   pair_results_valid_ = false;
 }
 
 void Simulation::compute_wall_forces() {
   for (std::size_t w = 0; w < walls.size(); ++w)
     grainlab::compute_wall_forces(walls[w], &wall_table_[w * materials.size()], materials.size(),
-                                  settings.contact_law, settings.time_step, particles, settings.threads);
+                                  settings.contact_law, settings.time_step, particles, loop_threads());
 }
 
 void Simulation::evaluate_forces() {
@@ -192,7 +192,7 @@ bool Simulation::integrate() {
   const bool cell_changed = settings.periodic && !(settings.periodic->length() == neighbors.cell_length_at_build);
   return integrate_leapfrog(particles, settings.time_step, settings.local_damping, settings.gravity,
                             settings.periodic ? &*settings.periodic : nullptr, neighbors.position_at_build,
-                            0.5 * settings.skin, settings.threads) || cell_changed;
+                            0.5 * settings.skin, loop_threads()) || cell_changed;
 }
 
 // The cell and the particles move with the homogeneous flow (docs/physics.md §13.1). Verlet
@@ -210,7 +210,7 @@ bool Simulation::integrate_in_deforming_cell() {
   const double allowed = 0.5 * (settings.skin - shrink * neighbors.max_cutoff);
   const bool rebuild = integrate_leapfrog_in_deforming_cell(particles, dt, settings.local_damping, settings.gravity, box,
                                                             neighbors.position_at_build, neighbors.cell_length_at_build,
-                                                            allowed, settings.threads);
+                                                            allowed, loop_threads());
   box = next;
   neighbors.periodic_box = box;  // branch vectors and the flow velocity of the new cell
   return rebuild;

@@ -30,6 +30,11 @@ struct Settings {
   // counts can share a process. 0 = the OpenMP default (omp_get_max_threads()). Results are
   // bit-identical for any count.
   int threads = 0;
+  // Models with fewer particles run every loop on one thread, whatever `threads` says: there a
+  // step is too short for two cores to gain, and the particles' data moves between their caches
+  // every step (3,000 spheres in the cylinder: 2 threads took 1.33x the time of 1;
+  // docs/performance.md). 0 = always `threads`.
+  std::size_t parallel_min_particles = 6144;
   // Spatial sorting (Morton order) of the particle arrays every this many steps, and at
   // initialisation; 0 = never. Assemblies below kSortMinParticles are never sorted: they fit
   // in cache, and array indices stay the input order.
@@ -126,6 +131,11 @@ class Simulation {
   double kinetic_energy() const;        // J, translational + rotational, on-step velocity estimate
   double elastic_energy() const;        // J, normal springs of grain and wall contacts
   std::size_t contact_count() const;    // touching particle pairs
+  // The team size every loop of a step runs with (Settings::threads, 1 below
+  // Settings::parallel_min_particles).
+  int loop_threads() const {
+    return particles.size() < settings.parallel_min_particles ? 1 : settings.threads;
+  }
   const ContactPropertyTable& pair_properties() const { return pair_table_; }
   const ContactProperties& wall_properties(std::size_t particle_material, std::size_t wall_index) const;
 

@@ -29,6 +29,8 @@ void read_simulation_settings(TableReader& t, Settings& s) {
   s.skin = t.number("skin", -1.0);  // negative = default, set from the particle sizes
   if (t.has("skin")) t.require_non_negative("skin", s.skin);
   s.threads = static_cast<int>(t.integer_in("threads", 0, 0, kMaxThreads));
+  s.parallel_min_particles = static_cast<std::size_t>(
+      t.integer_in("parallel_min_particles", static_cast<std::int64_t>(s.parallel_min_particles), 0, 1ll << 40));
   const std::int64_t sort_every = t.integer("sort_every", static_cast<std::int64_t>(s.sort_every));
   if (sort_every < 0) t.fail("sort_every", "must be >= 0 (0 = never sort)");
   s.sort_every = static_cast<std::uint64_t>(sort_every);

@@ -276,11 +276,17 @@ void bind_engine(py::module_& m) {
       .def_property_readonly("particle_count", [](const Simulation& s) { return s.particles.size(); })
       .def("__len__", [](const Simulation& s) { return s.particles.size(); })
       .def_property_readonly("sort_count", [](const Simulation& s) { return s.sort_count; },
-                             "spatial sorts so far (each reorders the particle rows)");
+                             "spatial sorts so far (each reorders the particle rows)")
+      .def_property_readonly("neighbor_builds", [](const Simulation& s) { return s.neighbors.build_count; },
+                             "Verlet list builds so far (a build happens when a particle has moved skin/2)")
+      .def_property_readonly("listed_pairs", [](const Simulation& s) { return s.neighbors.pair_count(); },
+                             "pairs in the Verlet list now (touching or within the skin)");
   setting(sim, "time_step", &Settings::time_step, "s");
   setting(sim, "local_damping", &Settings::local_damping, "Cundall local damping alpha, [0, 1)");
   setting(sim, "skin", &Settings::skin, "m, Verlet skin (0 = rebuild whenever anything moves)");
   setting(sim, "threads", &Settings::threads, "OpenMP threads of this model (0 = OpenMP default)");
+  setting(sim, "parallel_min_particles", &Settings::parallel_min_particles,
+          "below this many particles every loop runs on one thread, whatever `threads` says (0 = always threads)");
   setting(sim, "sort_every", &Settings::sort_every,
           "steps between spatial sorts (>= 4096 particles only; 0 = never): rows are reordered");
   sim.def_property(

@@ -210,8 +210,9 @@ TEST(DeformingCell, CompressionAloneClosesGapsTheSkinMustSee) {
 
 TEST(DeformingCell, ThreadCountDoesNotChangeTheResult) {
   auto run = [](int threads) {
-    Simulation sim = lattice(13, 1.0, true);  // 2197 particles: above the parallel threshold
+    Simulation sim = lattice(13, 1.0, true);  // 2197 particles: above the loops' parallel threshold
     sim.settings.threads = threads;
+    sim.settings.parallel_min_particles = 0;  // and run on the threads asked for
     sim.initialize();
     for (int s = 0; s < 60; ++s) sim.advance();
     return sim;

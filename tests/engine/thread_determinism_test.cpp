@@ -51,6 +51,7 @@ Simulation periodic_assembly() {
   box.hi = {kEdge, kEdge, kEdge};
   sim.settings.periodic = box;
   sim.settings.sort_every = 50;
+  sim.settings.parallel_min_particles = 0;  // 4,096 particles: the parallel loops, as asked
   return sim;
 }
 

@@ -1,5 +1,6 @@
 // `grainlab run` writes byte-identical output files with 1 and 2 threads (the parallel loops
-// start at 2,048 particles; this scene has 2,744).
+// start at 2,048 particles; this scene has 2,744 and asks for them below the model's default
+// parallel_min_particles).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -21,6 +22,7 @@ local_damping = 0.1
 gravity = [0.0, 0.0, -9.81]
 skin = 5e-6
 threads = THREADS
+parallel_min_particles = 0
 
 [[materials]]
 name = "grain"
