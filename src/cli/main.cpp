@@ -170,11 +170,12 @@ struct BenchOptions {
   std::uint64_t warmup = 1000;
   int threads = 0;
   double skin = WorkloadSettings{}.skin;
+  int replicate = 1;  // copies of the periodic packing along each axis
 };
 
 // The standard performance workload (bench/README.md): warmup steps, then timed steps.
 int bench(const BenchOptions& o) {
-  const SpherePacking packing = read_packing(o.packing);
+  const SpherePacking packing = replicate_periodic(read_packing(o.packing), o.replicate);
   if (packing.size() == 0) throw ConfigError(fmt::format("{}: the packing holds no particles", o.packing));
   WorkloadSettings ws;
   ws.threads = o.threads;
@@ -182,8 +183,9 @@ int bench(const BenchOptions& o) {
   const auto setup_start = std::chrono::steady_clock::now();
   Simulation sim = make_standard_workload(packing, ws);
   const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
-  fmt::print("grainlab {} bench: {} ({} particles), setup {:.3f} s; {} warmup + {} timed steps, dt {:.3g} s, skin {:.3g} m\n",
-             GRAINLAB_VERSION, o.packing, sim.particles.size(), setup, o.warmup, o.steps, sim.settings.time_step,
+  fmt::print("grainlab {} bench: {}{} ({} particles), setup {:.3f} s; {} warmup + {} timed steps, dt {:.3g} s, skin {:.3g} m\n",
+             GRAINLAB_VERSION, o.packing, o.replicate > 1 ? fmt::format(" x {}^3", o.replicate) : "",
+             sim.particles.size(), setup, o.warmup, o.steps, sim.settings.time_step,
              sim.settings.skin);
   std::fflush(stdout);
   const BenchmarkResult r = run_benchmark(sim, o.warmup, o.steps);
@@ -275,6 +277,10 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0, static_cast<int>(kMaxThreads)));
   bench_cmd->add_option("--skin", bench_options.skin, "Verlet skin, m")->capture_default_str()->check(finite_non_negative);
+  bench_cmd->add_option("--replicate", bench_options.replicate,
+                        "copies of the periodic packing along each axis (K^3 times the particles: sizes beyond the caches)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 8));
   std::vector<std::string> plot_dirs;
   std::string plot_out;
   auto* plot_cmd = app.add_subcommand("plot", "draw the paper's figures of runs (scripts/plot_run.py)");

@@ -224,4 +224,26 @@ SpherePacking read_packing(const std::string& file) {
   return lammps ? read_lammps_data(file) : read_xyzr(file);
 }
 
+SpherePacking replicate_periodic(const SpherePacking& packing, int copies) {
+  if (copies < 1) throw ConfigError(fmt::format("replicate: copies must be >= 1 (got {})", copies));
+  SpherePacking out;
+  const Vec3 edge = packing.box.length();
+  out.box = packing.box;
+  out.box.hi = packing.box.lo + edge * static_cast<double>(copies);
+  const std::size_t n = packing.size();
+  for (int a = 0; a < copies; ++a)
+    for (int b = 0; b < copies; ++b)
+      for (int c = 0; c < copies; ++c) {
+        const Vec3 shift{a * edge.x, b * edge.y, c * edge.z};
+        for (std::size_t i = 0; i < n; ++i) {
+          out.id.push_back(static_cast<std::uint32_t>(out.position.size() + 1));
+          out.type.push_back(packing.type.empty() ? 1 : packing.type[i]);
+          out.position.push_back(packing.position[i] + shift);
+          out.radius.push_back(packing.radius[i]);
+          if (!packing.density.empty()) out.density.push_back(packing.density[i]);
+        }
+      }
+  return out;
+}
+
 }  // namespace grainlab

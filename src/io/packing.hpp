@@ -38,4 +38,10 @@ void write_xyzr(const std::string& file, const SpherePacking& packing);
 // By extension: `.data` is a LAMMPS data file, anything else the `x y z r` text format.
 SpherePacking read_packing(const std::string& file);
 
+// The periodic packing repeated `copies` times along each axis (copies^3 times the particles,
+// the box copies times longer on each axis): the same periodic assembly, each copy's particles
+// at the same places relative to their neighbours (as LAMMPS `replicate`). Ids run 1..N in copy
+// order. Throws ConfigError for copies < 1.
+SpherePacking replicate_periodic(const SpherePacking& packing, int copies);
+
 }  // namespace grainlab
