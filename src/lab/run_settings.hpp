@@ -3,6 +3,7 @@
 // schedules, checkpoints, progress, the quasi-static check. From a protocol's [output] and
 // [simulation] tables (docs/protocol-reference.md).
 #include <cstdint>
+#include <optional>
 
 namespace grainlab {
 
@@ -16,6 +17,16 @@ struct RunSettings {
   double progress_seconds = 2.0;            // wall-clock seconds between progress lines
   double inertial_number_limit = 1e-3;      // quasi-static warning threshold (MiDi 2004)
   int threads = 0;                          // 0 = OpenMP default
+  // Verlet skin / smallest diameter ([simulation] verlet_skin_factor; LAMMPS `neighbor`). Unset:
+  // a preparation uses kDefaultSkinFactor and a test keeps the skin its start state holds.
+  std::optional<double> skin_factor;
 };
+
+// The preparations' Verlet skin, as a fraction of the smallest diameter: a tenth (PFC and
+// LAMMPS granular examples use 0.1-0.3 d; docs/performance.md measures the choice).
+inline constexpr double kDefaultSkinFactor = 0.1;
+
+// The skin of `factor` for a model whose smallest sphere has diameter d_min, m.
+inline double verlet_skin(double factor, double d_min) { return factor * d_min; }
 
 }  // namespace grainlab
