@@ -10,7 +10,9 @@ its [[report.groups]] and [report.paper] tables) and every job's summary.json an
 under STUDY_DIR/runs/. Writes REPORT.md (default STUDY_DIR/report/reproduction.md), its figures
 in a folder beside it (REPORT_figures/, PNG and SVG, drawn by scripts/plot_run.py per group plus
 the eta-e figure with the laboratory band) and REPORT_figures/report-data.json: every number of
-the tables, so that a test can check them against the jobs' summaries. Nothing in the report
+the tables, so that a test can check them against the jobs' summaries. The comparison with the
+paper, quantity by quantity, is scripts/report_comparison.py; its closing notes are the study
+file's [report] notes (the authors' reading of the differences, with the runs that back it). Nothing in the report
 is typed by hand: every number comes from the runs (or, for the paper, from [report.paper]).
 """
 
@@ -23,6 +25,7 @@ import tomllib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_run  # noqa: E402  (the figures of runs)
+import report_comparison  # noqa: E402  (the table against the paper)
 
 
 def load_json(path):
@@ -98,6 +101,15 @@ def state_of(rows, step):
         out[f"q_{which}_kPa"] = r.get(f"q_{which}_kPa", math.nan)
         out[f"eta_{which}"] = eta(r, which)
     return out
+
+
+def job_specimen(study_dir, job):
+    """The [specimen] table of a job's protocol as the study wrote it (STUDY_DIR/jobs/JOB.toml)."""
+    try:
+        with open(os.path.join(study_dir, "jobs", job + ".toml"), "rb") as f:
+            return tomllib.load(f).get("specimen", {})
+    except (OSError, ValueError):
+        return {}
 
 
 def csd_stage(summary):
@@ -233,7 +245,8 @@ def main(argv):
                 "void_ratio_chamber": prep.get("void_ratio_chamber"),
                 "void_ratio_interior": prep.get("void_ratio_interior"),
                 "deviatoric_fabric": prep.get("deviatoric_fabric"), "coordination": prep.get("coordination"),
-                "trials": len(prep.get("trials", [])), "target_not_reached": prep.get("target_not_reached")}
+                "trials": len(prep.get("trials", [])), "target_not_reached": prep.get("target_not_reached"),
+                "void_ratio_tolerance": job_specimen(study_dir, j["name"]).get("void_ratio_tolerance", 0.003)}
             continue
         rows = series_rows(runs[j["name"]])
         csd = csd_stage(summary)
@@ -371,6 +384,13 @@ def main(argv):
             spread = max(etas) - min(etas) if len(etas) > 1 else math.nan
             L.append(f"| {f['factor']} | spread (walls) | | {fmt(spread)} | | | |")
             data["sensitivity"].append({"factor": f["factor"], "tests": f["tests"], "spread_eta_walls": spread})
+        with open(os.path.join(fig_dir, "report-data.json"), "w", encoding="utf-8") as fjson:
+            json.dump(finite_or_none(data), fjson, indent=1, allow_nan=False)
+            fjson.write("\n")
+    if paper:
+        section, rows = report_comparison.comparison_section(specimens, tests, lines, paper, report_cfg.get("notes", []))
+        L += section
+        data["against_paper"] = [dict(zip(("quantity", "where", "paper", "grainlab", "verdict"), r)) for r in rows]
         with open(os.path.join(fig_dir, "report-data.json"), "w", encoding="utf-8") as fjson:
             json.dump(finite_or_none(data), fjson, indent=1, allow_nan=False)
             fjson.write("\n")
