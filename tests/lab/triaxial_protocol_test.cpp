@@ -2,6 +2,7 @@
 // isotropic consolidation, drained shearing, CSD, branching and resuming from saved states.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -129,6 +130,29 @@ TEST_F(TriaxialLab, IsotropicConsolidationHoldsTargetAndContactStressMatchesWall
   EXPECT_GT(m.contacts.mean / m.walls.mean, 0.8);
 }
 
+TEST_F(TriaxialLab, VerletSkinFactorSetsTheSkinOfATestFromAState) {
+  // The preparation's skin: a tenth of the smallest diameter (the default factor).
+  const auto& radius = prepared_->sim().particles.radius;
+  const double d_min = 2 * *std::min_element(radius.begin(), radius.end());
+  EXPECT_DOUBLE_EQ(prepared_->sim().settings.skin, 0.1 * d_min);
+  // A test from that state keeps it without the key and takes the factor with it; the list is
+  // then rebuilt at once (the next step builds it again from the new skin).
+  const std::string stage = "[[stages]]\nname = \"hold\"\ntype = \"isotropic\"\np_kPa = 200.0\n[stages.stop]\nmax_steps = 10\n";
+  TriaxialTest same = branch("skin-same", stage);
+  same.load_start_state(*consolidated_);
+  EXPECT_DOUBLE_EQ(same.sim().settings.skin, 0.1 * d_min);
+  TriaxialTest smaller = branch("skin-smaller", "[simulation]\nverlet_skin_factor = 0.02\n" + stage);
+  smaller.load_start_state(*consolidated_);
+  EXPECT_DOUBLE_EQ(smaller.sim().settings.skin, 0.02 * d_min);
+  const std::uint64_t builds = smaller.sim().neighbors.build_count;
+  smaller.sim().advance();
+  EXPECT_EQ(smaller.sim().neighbors.build_count, builds + 1);
+  // Fewer pairs within the smaller skin, the same touching ones.
+  same.sim().advance();
+  EXPECT_LT(smaller.sim().neighbors.pair_count(), same.sim().neighbors.pair_count());
+  EXPECT_EQ(smaller.sim().contact_count(), same.sim().contact_count());
+}
+
 TEST_F(TriaxialLab, DrainedCompressionHoldsConfiningStressAndReachesQ) {
   TriaxialTest t = branch("drained", kDrainedShear + R"(
 [stages.stop]
@@ -254,6 +278,7 @@ TEST(TriaxialProtocolValidation, BadProtocolsAreRejectedWithFileKeyAndReason) {
       // Integers out of range are refused, not truncated to 32 bits (4294967298 -> 2).
       {"max-trials", spec + "max_trials = 4294967298\n", "specimen.max_trials", "must be an integer in [2, 1000]"},
       {"threads", spec + "[simulation]\nthreads = 4294967297\n", "simulation.threads", "must be an integer in [0, 4096]"},
+      {"skin", spec + "[simulation]\nverlet_skin_factor = 1.5\n", "simulation.verlet_skin_factor", "must be in (0, 1]"},
       {"checkpoints-kept", spec + "[output]\ncheckpoints_kept = 4294967296\n", "output.checkpoints_kept",
        "must be an integer in [1, 1000000]"},
       // A stress whose value in Pa (and every force derived from it) overflows.
