@@ -26,6 +26,7 @@ import tomllib
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_run  # noqa: E402  (the figures of runs)
 import report_comparison  # noqa: E402  (the table against the paper)
+import report_costs  # noqa: E402  (the wall-clock table)
 
 
 def load_json(path):
@@ -408,12 +409,12 @@ def main(argv):
                 L.append(f"![{caption}]({rel}/{name}.png)\n")
     L.append("### η at instability against e at instability, with the laboratory range\n")
     L.append(f"![eta-e at instability]({os.path.join(fig_rel, 'eta_e_instability.png')})\n")
-    L.append("## Wall-clock time\n")
-    L.append("| job | kind | wall-clock (s) |")
-    L.append("|---|---|---|")
-    for j in jobs:
-        L.append(f"| {j['name']} | {j['kind']} | {fmt(j['wall_seconds'], 0)} |")
-    L.append(f"\nWhole study: {fmt(state.get('wall_seconds'), 0)} s.\n")
+    section, cost_rows = report_costs.cost_section(jobs, runs, state.get("wall_seconds"))
+    L += section
+    data["costs"] = cost_rows
+    with open(os.path.join(fig_dir, "report-data.json"), "w", encoding="utf-8") as fjson:
+        json.dump(finite_or_none(data), fjson, indent=1, allow_nan=False)
+        fjson.write("\n")
     os.makedirs(out_dir, exist_ok=True)
     with open(out, "w", encoding="utf-8") as f:
         f.write("\n".join(L))

@@ -1,0 +1,50 @@
+"""The study report's cost table (scripts/study_report.py): for every job its steps, wall-clock
+time and the rate it ran at, microseconds per particle-step, from its manifest.json and
+summary.json. The rate is the job's as run: with the study's other jobs and whatever else the
+machine did beside it (docs/performance.md has the engine's rates on a quiet machine)."""
+
+import json
+import os
+
+
+def _load(path):
+    try:
+        with open(path, encoding="utf-8") as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return {}
+
+
+def job_cost(run_dir, job):
+    """{steps, particles, threads, us_per_particle_step} of one job; steps of a preparation are
+    those of its compaction trials, of a test those of its stages."""
+    manifest = _load(os.path.join(run_dir, "manifest.json"))
+    summary = _load(os.path.join(run_dir, "summary.json"))
+    if job["kind"] == "preparation":
+        steps = sum(t.get("steps", 0) for t in (summary.get("preparation") or {}).get("trials", []))
+    else:
+        steps = sum(s.get("steps", 0) for s in summary.get("stages", []))
+    particles = manifest.get("particles") or (summary.get("preparation") or {}).get("particles")
+    wall = job.get("wall_seconds") or 0.0
+    rate = 1e6 * wall / (steps * particles) if steps and particles and wall else None
+    return {"steps": steps, "particles": particles, "threads": manifest.get("threads"), "us_per_particle_step": rate}
+
+
+def cost_section(jobs, runs, study_wall_seconds):
+    """The report's 'Wall-clock time' section and its rows."""
+    rows = []
+    out = ["## Wall-clock time\n",
+           "Each job's wall-clock time (all its sessions), its steps (a preparation's compaction trials, a test's "
+           "stages) and the rate it ran at, µs per particle-step, as run: beside the study's other jobs on the same "
+           "machine.\n",
+           "| job | kind | particles | threads | steps | wall-clock (s) | µs per particle-step |",
+           "|---|---|---|---|---|---|---|"]
+    for j in jobs:
+        c = job_cost(runs[j["name"]], j)
+        rows.append(dict(name=j["name"], kind=j["kind"], wall_seconds=j["wall_seconds"], **c))
+        rate = f"{c['us_per_particle_step']:.3f}" if c["us_per_particle_step"] else "–"
+        out.append(f"| {j['name']} | {j['kind']} | {c['particles'] or '–'} | {c['threads'] or '–'} | {c['steps']} | "
+                   f"{j['wall_seconds']:.0f} | {rate} |")
+    total = sum(r["wall_seconds"] for r in rows)
+    out.append(f"\nWhole study: {study_wall_seconds or 0:.0f} s of wall-clock ({total:.0f} s of job time).\n")
+    return out, rows
