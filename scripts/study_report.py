@@ -231,7 +231,10 @@ def main(argv):
     os.makedirs(fig_dir, exist_ok=True)
     fig_rel = os.path.relpath(fig_dir, out_dir)
 
-    jobs = state["jobs"]
+    # Only finished jobs are reported (`grainlab study --report-only` asks for all of them; run by
+    # hand on a study under way, the report says which are missing).
+    unfinished = [j["name"] for j in state["jobs"] if j.get("status") != "done"]
+    jobs = [j for j in state["jobs"] if j.get("status") == "done"]
     runs = {j["name"]: os.path.join(study_dir, j["run_directory"]) for j in jobs}
     specimens, tests = {}, []
     for j in jobs:
@@ -303,6 +306,9 @@ def main(argv):
              f"(`grainlab study`, {len(jobs)} jobs, wall-clock {fmt(state.get('wall_seconds', 0) / 60, 1)} min on the "
              "machine that ran it). Every number below is read from the jobs' `summary.json` and `series.csv`; "
              "the paper's values come from the study file's `[report.paper]` table.\n")
+    if unfinished:
+        L.append(f"**Partial report: {len(unfinished)} of {len(state['jobs'])} jobs have not finished** "
+                 f"({', '.join(unfinished)}); they are left out of every table and figure.\n")
     L.append("## Which stress, which void ratio\n")
     L.append("Three stresses are reported at every state: the walls' (platen and cylinder forces over their areas), "
              "the particle–particle contact stress over the chamber volume (the paper's eq. 1) and the stress of the "
