@@ -114,16 +114,9 @@ TEST(Resume, PreparationStoppedAfterACompactionTrialContinuesFromItsCheckpoint) 
   // A friction search of two trials (mu_c = 0, then the test friction 0.3 reaches e0 = 0.85 within
   // 0.01) and a short stage.
   const std::string d = dir();
-  std::ofstream(d + "/search.toml") << R"(
-[specimen]
-particles = 400
-grading_diameter_mm = [0.15, 0.30]
-grading_passing_percent = [0.0, 100.0]
-allow_small_diameter_ratio = true
-p0_kPa = 200.0
-target_void_ratio = 0.85
-void_ratio_tolerance = 0.01
-growth_steps = 2000
+  std::string specimen = grainlab::test::kTinySpecimen;
+  specimen.replace(specimen.find("compaction_friction = 0.1"), 25, "target_void_ratio = 0.85\nvoid_ratio_tolerance = 0.01");
+  std::ofstream(d + "/search.toml") << specimen << R"(
 [[stages]]
 name = "shear"
 type = "drained"
