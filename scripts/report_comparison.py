@@ -16,7 +16,7 @@ def _verdict(value, low, high, digits=3):
     """'inside', or how far outside [low, high] the value lies, at the digits shown."""
     if value is None or not math.isfinite(value):
         return "–"
-    value = round(value, digits)
+    value, low, high = round(value, digits), round(low, digits), round(high, digits)
     if low <= value <= high:
         return "inside"
     gap = value - high if value > high else value - low
@@ -65,9 +65,12 @@ def comparison_rows(specimens, tests, lines, paper):
         z = float(paper["coordination_at_onset"])
         for t in tests:
             o = t.get("onset")
-            v = o["coordination"] if o else None
-            # "Z ≈ 4.8": read as 4.8 ± 0.1 (the paper's figure resolves about that).
-            rows.append(("Z at the onset", t["name"], f"≈ {z:g} (± 0.1)", _num(v, 2), _verdict(v, z - 0.1, z + 0.1, 2)))
+            # "Z ≈ 4.8": read as 4.8 ± 0.1 (the paper's figure resolves about that). Z over all
+            # particles is the paper's definition; Z_m (rattlers left out) beside it.
+            for label, key in (("Z at the onset", "coordination"), ("Z_m at the onset (no rattlers)",
+                                                                     "coordination_mechanical")):
+                v = o.get(key) if o else None
+                rows.append((label, t["name"], f"≈ {z:g} (± 0.1)", _num(v, 2), _verdict(v, z - 0.1, z + 0.1, 2)))
     if "instability_line" in paper:
         low, high = _range(paper.get("eta_IL_dem", paper["instability_line"]))
         for group, by_stress in lines.items():

@@ -96,6 +96,7 @@ def state_of(rows, step):
         return None
     out = {"step": int(r["step"]), "time_s": r["time_s"], "void_ratio": r["void_ratio"],
            "void_ratio_interior": r["void_ratio_interior"], "coordination": r["coordination"],
+           "coordination_mechanical": r.get("coordination_mechanical", math.nan),
            "axial_strain": r["axial_strain"]}
     for which in ("walls", "contacts", "interior"):
         out[f"p_{which}_kPa"] = r.get(f"p_{which}_kPa", math.nan)
@@ -328,9 +329,11 @@ def main(argv):
     if paper:
         L.append(f"\nPaper: e0 = {paper.get('e0', '–')}, Φ1−Φ3 = {paper.get('fabric_deviatoric', '–')} before shearing.\n")
     L.append("## CSD tests: start and onset of instability\n")
-    L.append("Onset: the first of three consecutive series windows with W2^P < 0 (Nicot et al. 2012). η = q/p'.\n")
+    L.append("Onset: the first of three consecutive series windows with W2^P < 0 (Nicot et al. 2012). η = q/p'. "
+             "Z = 2 N_c / N_p over all particles (the paper's definition); Z_m leaves out the rattlers (particles "
+             "with fewer than two contacts).\n")
     L.append("| test | q held (kPa) | η_CSD walls | η_CSD paper | onset p' walls / contacts / interior (kPa) | "
-             "onset η walls / contacts / interior | e at onset | Z at onset | stop | max I |")
+             "onset η walls / contacts / interior | e at onset | Z / Z_m at onset | stop | max I |")
     L.append("|---|---|---|---|---|---|---|---|---|---|")
     eta_csd_paper = paper.get("eta_csd", {})
     for t in tests:
@@ -339,7 +342,8 @@ def main(argv):
                  f"{eta_csd_paper.get(t['name'], '–')} | "
                  + (f"{fmt(o['p_walls_kPa'], 1)} / {fmt(o['p_contacts_kPa'], 1)} / {fmt(o['p_interior_kPa'], 1)} | "
                     f"{fmt(o['eta_walls'])} / {fmt(o['eta_contacts'])} / {fmt(o['eta_interior'])} | "
-                    f"{fmt(o['void_ratio'], 4)} | {fmt(o['coordination'], 2)} | " if o else "no onset | – | – | – | ")
+                    f"{fmt(o['void_ratio'], 4)} | {fmt(o['coordination'], 2)} / {fmt(o['coordination_mechanical'], 2)} | "
+                    if o else "no onset | – | – | – | ")
                  + f"{t.get('stop_reason', '–')} | {fmt(t.get('max_inertial_number'), 5)} |")
     if paper:
         L.append(f"\nPaper: η_IL = {paper.get('eta_IL_dem', '–')} (DEM), {paper.get('eta_IL_laboratory', '–')} "

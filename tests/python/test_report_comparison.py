@@ -21,7 +21,7 @@ def test_verdict_inside_outside_and_at_the_digits_shown():
 def test_rows_cover_every_paper_quantity():
     specimens = {"dense": {"name": "dense", "target_void_ratio": 0.562, "void_ratio_interior": 0.5661,
                            "void_ratio_tolerance": 0.003, "deviatoric_fabric": 0.0049}}
-    onset = {"eta_walls": 0.72, "eta_contacts": 0.77, "coordination": 4.5}
+    onset = {"eta_walls": 0.72, "eta_contacts": 0.77, "coordination": 4.5, "coordination_mechanical": 4.85}
     tests = [{"name": "t150", "csd_start": {"eta_walls": 0.598}, "onset": onset},
              {"name": "t240", "csd_start": {"eta_walls": 0.41}, "onset": None}]
     lines = {"all": {"walls": 0.726, "contacts": 0.775}}
@@ -35,8 +35,10 @@ def test_rows_cover_every_paper_quantity():
     assert rows[("η at the onset (contacts)", "t150")] == "**outside by +0.020**"
     assert rows[("η at the onset (walls)", "t240")] == "–"  # no onset
     assert rows[("Z at the onset", "t150")] == "**outside by -0.20**"
+    assert rows[("Z_m at the onset (no rattlers)", "t150")] == "inside"
+    assert rows[("Z_m at the onset (no rattlers)", "t240")] == "–"  # no onset
     assert rows[("instability line (walls)", "all")] == "inside"
     assert rows[("instability line (contacts)", "all")] == "**outside by +0.025**"
     section, _ = report_comparison.comparison_section(specimens, tests, lines, paper, ["a reason"])
-    assert "5 of 11 comparisons lie outside" in "\n".join(section)
+    assert "5 of 13 comparisons lie outside" in "\n".join(section)
     assert "- a reason" in section
