@@ -132,7 +132,8 @@ nlohmann::json manifest_base(const std::string& input_file, const Simulation& si
   m["input_file"] = input_file;
   m["input"] = text.str();
   m["time_step_s"] = sim.settings.time_step;
-  m["threads"] = team_size(sim.loop_threads());  // the team its loops ran with (1 below parallel_min_particles)
+  m["threads"] = team_size(sim.settings.threads);    // the model's own thread count
+  m["loop_threads"] = team_size(sim.loop_threads());  // the team its loops ran with (1 below parallel_min_particles)
   m["particles"] = sim.particles.size();
   m["steps"] = sim.step;
   return m;

@@ -116,7 +116,11 @@ TEST(Resume, PreparationStoppedAfterACompactionTrialContinuesFromItsCheckpoint) 
   const std::string d = dir();
   std::string specimen = grainlab::test::kTinySpecimen;
   specimen.replace(specimen.find("compaction_friction = 0.1"), 25, "target_void_ratio = 0.85\nvoid_ratio_tolerance = 0.01");
+  // Three threads asked for: more than the OpenMP default of a 2-core machine, so a resumed
+  // preparation that lost the protocol's count would show it in the manifest.
   std::ofstream(d + "/search.toml") << specimen << R"(
+[simulation]
+threads = 3
 [[stages]]
 name = "shear"
 type = "drained"
@@ -148,4 +152,6 @@ every = 100
   EXPECT_TRUE(read(out + "/consolidated.state") == read(d + "/search-whole/consolidated.state"));
   EXPECT_TRUE(read(out + "/series.csv") == read(d + "/search-whole/series.csv"));
   EXPECT_FALSE(std::filesystem::exists(out + "/checkpoints/preparation.state"));  // not needed any more
+  // The resumed preparation and the stages after it ran with the protocol's thread count.
+  EXPECT_NE(read(out + "/manifest.json").find("\"threads\": 3"), std::string::npos) << read(out + "/manifest.json");
 }
