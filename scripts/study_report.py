@@ -105,6 +105,21 @@ def state_of(rows, step):
     return out
 
 
+def preparer_range(prep):
+    """The void ratios of the friction search's end trials: the frictionless compaction (the
+    densest this preparer makes) and the compaction at the test friction (the loosest), and where
+    e0 lies between them, (e_loosest - e0) / (e_loosest - e_densest): a density index within the
+    preparer's own range (1 when the frictionless compaction met e0; None when it is unknown)."""
+    trials = prep.get("trials", [])
+    dense = next((t["void_ratio_interior"] for t in trials if t.get("compaction_friction") == 0.0), None)
+    loose = max((t["void_ratio_interior"] for t in trials), default=None) if len(trials) > 1 else None
+    e0 = prep.get("void_ratio_interior")
+    index = (loose - e0) / (loose - dense) if None not in (dense, loose, e0) and loose > dense else None
+    if index is None and dense is not None and e0 == dense:
+        index = 1.0  # met by the frictionless compaction: the densest
+    return {"e_densest": dense, "e_loosest": loose, "density_index": index}
+
+
 def job_specimen(study_dir, job):
     """The [specimen] table of a job's protocol as the study wrote it (STUDY_DIR/jobs/JOB.toml)."""
     try:
@@ -250,6 +265,7 @@ def main(argv):
                 "void_ratio_chamber": prep.get("void_ratio_chamber"),
                 "void_ratio_interior": prep.get("void_ratio_interior"),
                 "deviatoric_fabric": prep.get("deviatoric_fabric"), "coordination": prep.get("coordination"),
+                "compaction_friction": prep.get("compaction_friction"), **preparer_range(prep),
                 "trials": len(prep.get("trials", [])), "target_not_reached": prep.get("target_not_reached"),
                 "void_ratio_tolerance": job_specimen(study_dir, j["name"]).get("void_ratio_tolerance", 0.003)}
             continue
@@ -319,13 +335,19 @@ def main(argv):
              "ratio wherever the study file says `void_ratio_definition = \"interior\"` (the chamber value, "
              "carrying the loose wall layer, is given beside it).\n")
     L.append("## Specimens\n")
-    L.append("| specimen | particles | D/d_max | p'0 walls (kPa) | e0 target | e0 interior | e0 chamber | Φ1−Φ3 | Z | trials | note |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|")
+    L.append("Compaction: the grain friction μ_c of the compaction that met e0 (the friction search); the interior "
+             "void ratios of its frictionless (densest) and test-friction (loosest) trials, and where e0 lies "
+             "between them, (e_loosest − e0)/(e_loosest − e_densest): 1 is as dense as this preparer packs the "
+             "grading, 0 as loose.\n")
+    L.append("| specimen | particles | D/d_max | p'0 walls (kPa) | e0 target | e0 interior | e0 chamber | Φ1−Φ3 | Z | "
+             "trials | μ_c | e densest / loosest | density index | note |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for s in specimens.values():
         L.append(f"| {s['name']} | {s['particles']} | {fmt(s['diameter_ratio'], 2)} | {fmt(s['p0_kPa'], 1)} | "
                  f"{fmt(s['target_void_ratio'])} ({s['target_definition']}) | {fmt(s['void_ratio_interior'], 4)} | "
                  f"{fmt(s['void_ratio_chamber'], 4)} | {fmt(s['deviatoric_fabric'], 4)} | {fmt(s['coordination'], 2)} | "
-                 f"{s['trials']} | {s['target_not_reached'] or ''} |")
+                 f"{s['trials']} | {fmt(s['compaction_friction'], 4)} | {fmt(s['e_densest'], 4)} / "
+                 f"{fmt(s['e_loosest'], 4)} | {fmt(s['density_index'], 2)} | {s['target_not_reached'] or ''} |")
     if paper:
         L.append(f"\nPaper: e0 = {paper.get('e0', '–')}, Φ1−Φ3 = {paper.get('fabric_deviatoric', '–')} before shearing.\n")
     L.append("## CSD tests: start and onset of instability\n")
