@@ -32,7 +32,7 @@ struct Settings {
   int threads = 0;
   // Models with fewer particles run every loop on one thread, whatever `threads` says: there a
   // step is too short for two cores to gain, and the particles' data moves between their caches
-  // every step (3,000 spheres in the cylinder: 2 threads took 1.33x the time of 1;
+  // every step (3,000 spheres in the cylinder: 2 threads took 1.22-1.33x the time of 1;
   // docs/performance.md). 0 = always `threads`.
   std::size_t parallel_min_particles = 6144;
   // Spatial sorting (Morton order) of the particle arrays every this many steps, and at
