@@ -2,8 +2,11 @@
 // How a lab run records and guards itself, for every kind of test: series and ParaView
 // schedules, checkpoints, progress, the quasi-static check. From a protocol's [output] and
 // [simulation] tables (docs/protocol-reference.md).
+#include <algorithm>
 #include <cstdint>
 #include <optional>
+
+#include "engine/simulation.hpp"
 
 namespace grainlab {
 
@@ -28,5 +31,18 @@ inline constexpr double kDefaultSkinFactor = 0.1;
 
 // The skin of `factor` for a model whose smallest sphere has diameter d_min, m.
 inline double verlet_skin(double factor, double d_min) { return factor * d_min; }
+
+// The run's settings on a model read from a state (a start state, a checkpoint, a preparation
+// checkpoint), which holds neither: the thread count, and the skin of verlet_skin_factor when
+// the protocol sets it (the list then rebuilt; without the key the state keeps its own skin).
+inline void apply_run_settings(Simulation& sim, const RunSettings& run) {
+  sim.settings.threads = run.threads;
+  if (!run.skin_factor || sim.particles.size() == 0) return;
+  const double d_min = 2 * *std::min_element(sim.particles.radius.begin(), sim.particles.radius.end());
+  const double skin = verlet_skin(*run.skin_factor, d_min);
+  if (skin == sim.settings.skin) return;
+  sim.settings.skin = skin;
+  sim.invalidate_neighbors();
+}
 
 }  // namespace grainlab

@@ -49,7 +49,7 @@ bool SpecimenPreparation::load_checkpoint(Saved& saved) {
   if (run_directory.empty() || !std::filesystem::exists(path)) return false;
   std::vector<char> extra;
   load_state(path, sim, extra);
-  sim.settings.threads = spec_.run.threads;  // a state holds no thread count: the protocol's, as a new run
+  apply_run_settings(sim, spec_.run);  // a state holds no thread count: the protocol's, as a new run
   BinaryReader r(extra.data(), extra.size());
   if (r.pod<std::uint32_t>() != kPreparationCheckpointVersion)
     throw std::runtime_error(fmt::format("{}: unsupported preparation checkpoint version", path));

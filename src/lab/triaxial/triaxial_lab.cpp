@@ -1,6 +1,5 @@
 #include "lab/triaxial/triaxial_lab.hpp"
 
-#include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -47,26 +46,9 @@ const PeriodicCellWing& TriaxialTest::cell() const {
 TriaxialTest::~TriaxialTest() = default;
 TriaxialTest::TriaxialTest(TriaxialTest&&) noexcept = default;
 
-namespace {
-
-// [simulation] verlet_skin_factor on a model read from a state: the skin it asks for, with the
-// list rebuilt at once when that changes it (without the key a state keeps its own skin; a
-// resumed run's checkpoint already holds the skin its protocol asked for).
-void apply_skin_factor(Simulation& sim, const RunSettings& run) {
-  if (!run.skin_factor || sim.particles.size() == 0) return;
-  const double d_min = 2 * *std::min_element(sim.particles.radius.begin(), sim.particles.radius.end());
-  const double skin = verlet_skin(*run.skin_factor, d_min);
-  if (skin == sim.settings.skin) return;
-  sim.settings.skin = skin;
-  sim.invalidate_neighbors();
-}
-
-}  // namespace
-
 void TriaxialTest::load_start_state(const std::string& path) {
   runner_->load_model_state(path);
-  sim().settings.threads = spec_->run.threads;
-  apply_skin_factor(sim(), spec_->run);
+  apply_run_settings(sim(), spec_->run);
 }
 
 int TriaxialTest::run() {
@@ -176,8 +158,7 @@ int TriaxialTest::resume(const std::string& directory, bool quiet) {
     return test.prepare_and_run(start, true);
   std::optional<StageState> runtime;
   const std::size_t next_stage = runner.resume_from_checkpoint(runtime);
-  test.sim().settings.threads = test.spec_->run.threads;
-  apply_skin_factor(test.sim(), test.spec_->run);
+  apply_run_settings(test.sim(), test.spec_->run);
   return runner.run_stages(test.spec_->stages, test.spec_->stage_control(), next_stage, runtime ? &*runtime : nullptr,
                            start);
 }
