@@ -15,7 +15,15 @@ echo "== sanitizer build (ASan + UBSan) and test suite"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRAINLAB_PYTHON=OFF -DGRAINLAB_SLURM_TESTS=OFF \
   -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
 cmake --build build-asan -j2
-ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j2
+# Two tests are left out here, the longest under the sanitizers (157 s and 111 s of the 1,173 s
+# the instrumented suite took on one core): a whole study interrupted and resumed (its jobs run
+# the lab code the Resume and Study tests already run instrumented) and the periodic cell's
+# servo held for many steps on two specimens (the code of the other PeriodicCell tests).
+# Both run in the regular build.
+ASAN_EXCLUDE='^(Study\.InterruptedAndResumedGivesTheSameReport|PeriodicCell\.ServoIsStableForDenseAndLooseSpecimens)$'
+ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j2 \
+  -E "${ASAN_EXCLUDE}"
+echo "== sanitizer suite done after ${SECONDS} s"
 
 echo "== fuzzing, ${FUZZ_SECONDS} s per target"
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 -DGRAINLAB_FUZZ=ON \
@@ -30,4 +38,4 @@ for target in fuzz_toml fuzz_state fuzz_packing; do
     -artifact_prefix=fuzz/crash-${target}- "${work}" 2>&1 | tail -n 3
   rm -rf "${work}"
 done
-echo "hardening: sanitizer suite and fuzzers passed"
+echo "hardening: sanitizer suite and fuzzers passed (${SECONDS} s)"
