@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "contact/contact_kernel.hpp"
+#include "contact/record_transpose.hpp"
 #include "util/parallel.hpp"
 
 namespace grainlab {
@@ -133,6 +134,74 @@ void resolve_batch(PairBatch& __restrict b, int count, double dt, const ContactP
   }
 }
 
+// The radii (and with a dashpot the masses) of pairs [0, count) whose indices are gathered.
+template <bool Dashpot>
+inline void gather_scalars(const ParticleView& p, PairBatch& __restrict b, int count) {
+  int m = 0;
+  for (; m < count; ++m) {
+    b.ri[m] = p.radius[b.first[m]], b.rj[m] = p.radius[b.second[m]];
+    if constexpr (Dashpot) b.mi[m] = p.mass[b.first[m]], b.mj[m] = p.mass[b.second[m]];
+  }
+}
+
+// The 3-vectors of pairs [0, count) of a batch whose indices and scalars are gathered: the
+// branch vectors (minimum image), the velocity differences (plus the cell's flow), both spins,
+// and the tangential histories `shear[0, count)`. Eight pairs at a time by record transposes
+// where the instruction set has them (contact/record_transpose.hpp; the same operations lane by
+// lane, so the same values), the rest one by one.
+template <bool Periodic>
+inline void gather_vectors(const ParticleView& p, const PeriodicBox& box, bool deforming, const Vec3* __restrict shear,
+                           PairBatch& __restrict b, int count) {
+  int m = 0;
+#ifdef GRAINLAB_RECORD_TRANSPOSE
+  for (; m + 8 <= count; m += 8) {
+    const simd::Components8 xi = simd::load_transpose(p.position, b.first + m);
+    const simd::Components8 xj = simd::load_transpose(p.position, b.second + m);
+    __m512d l[3] = {_mm512_sub_pd(xj.x, xi.x), _mm512_sub_pd(xj.y, xi.y), _mm512_sub_pd(xj.z, xi.z)};
+    if constexpr (Periodic) {
+      for (int a = 0; a < 3; ++a) {  // PeriodicBox::minimum_image, as selects
+        if (!box.periodic[a]) continue;
+        const double length_a = box.hi[a] - box.lo[a];
+        const __m512d length = _mm512_set1_pd(length_a), half = _mm512_set1_pd(0.5 * length_a);
+        const __mmask8 above = _mm512_cmp_pd_mask(l[a], half, _CMP_GT_OQ);
+        const __mmask8 below = _mm512_cmp_pd_mask(l[a], _mm512_sub_pd(_mm512_setzero_pd(), half), _CMP_LT_OQ);
+        l[a] = _mm512_mask_add_pd(_mm512_mask_sub_pd(l[a], above, l[a], length), below, l[a], length);
+      }
+    }
+    _mm512_store_pd(b.branch_x + m, l[0]), _mm512_store_pd(b.branch_y + m, l[1]), _mm512_store_pd(b.branch_z + m, l[2]);
+    const simd::Components8 vi = simd::load_transpose(p.velocity, b.first + m);
+    const simd::Components8 vj = simd::load_transpose(p.velocity, b.second + m);
+    __m512d dv[3] = {_mm512_sub_pd(vj.x, vi.x), _mm512_sub_pd(vj.y, vi.y), _mm512_sub_pd(vj.z, vi.z)};
+    if constexpr (Periodic)
+      if (deforming)  // + L l, PeriodicBox::flow_velocity
+        for (int a = 0; a < 3; ++a) dv[a] = _mm512_add_pd(dv[a], _mm512_mul_pd(_mm512_set1_pd(box.velocity_gradient[a]), l[a]));
+    _mm512_store_pd(b.dv_x + m, dv[0]), _mm512_store_pd(b.dv_y + m, dv[1]), _mm512_store_pd(b.dv_z + m, dv[2]);
+    const simd::Components8 wi = simd::load_transpose(p.spin, b.first + m);
+    const simd::Components8 wj = simd::load_transpose(p.spin, b.second + m);
+    _mm512_store_pd(b.wi_x + m, wi.x), _mm512_store_pd(b.wi_y + m, wi.y), _mm512_store_pd(b.wi_z + m, wi.z);
+    _mm512_store_pd(b.wj_x + m, wj.x), _mm512_store_pd(b.wj_y + m, wj.y), _mm512_store_pd(b.wj_z + m, wj.z);
+    const simd::Components8 s = simd::load_consecutive(shear + m);
+    _mm512_store_pd(b.shear_x + m, s.x), _mm512_store_pd(b.shear_y + m, s.y), _mm512_store_pd(b.shear_z + m, s.z);
+  }
+#endif
+  for (; m < count; ++m) {
+    const std::uint32_t i = b.first[m], j = b.second[m];
+    const Vec3 l = branch_vector<Periodic>(p, i, j, box);
+    b.branch_x[m] = l.x, b.branch_y[m] = l.y, b.branch_z[m] = l.z;
+    Vec3 dv = p.velocity[j] - p.velocity[i];
+    // Velocities are relative to the cell's homogeneous flow: add the flow's L l
+    // (docs/physics.md §13.1). A fixed cell skips it (results as without the term).
+    if constexpr (Periodic)
+      if (deforming) dv += box.flow_velocity(l);
+    b.dv_x[m] = dv.x, b.dv_y[m] = dv.y, b.dv_z[m] = dv.z;
+    const Vec3 wi = p.spin[i], wj = p.spin[j];
+    b.wi_x[m] = wi.x, b.wi_y[m] = wi.y, b.wi_z[m] = wi.z;
+    b.wj_x[m] = wj.x, b.wj_y[m] = wj.y, b.wj_z[m] = wj.z;
+    const Vec3 s = shear[m];
+    b.shear_x[m] = s.x, b.shear_y[m] = s.y, b.shear_z[m] = s.z;
+  }
+}
+
 template <class Law, bool Dashpot, bool Periodic, bool Uniform>
 double accumulate(Particles& particles, const ContactPropertyTable& table, double dt, NeighborList& list,
                   CrossPairForces& deferred, int threads) {
@@ -153,6 +222,7 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, doubl
 
   const std::uint32_t* __restrict block_first_cross = list.block_first_cross.data();
   const ContactPropertyTable* properties = &table;
+  const Vec3* __restrict applied = particles.applied_force.data();
   // The slip work of each block, summed in list order; the blocks' sums added in block order.
   deferred.block_slip_work.assign(list.block_count(), 0.0);
   double* __restrict block_slip_work = deferred.block_slip_work.data();
@@ -160,7 +230,8 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, doubl
   // is reloaded from the closure after every store).
   auto block_pass = [=](std::size_t blk, PairBatch& b) {
     const std::size_t lo = blk * block, hi = std::min(n, lo + block);
-    std::fill(force + lo, force + hi, Vec3{});
+    // The sums start at the applied load (zero in the lab: then exactly the contacts' sum).
+    std::copy(applied + lo, applied + hi, force + lo);
     std::fill(torque + lo, torque + hi, Vec3{});
     std::uint32_t slot = block_first_cross[blk];
     std::fill(deferred_force + slot, deferred_force + block_first_cross[blk + 1], Vec3{});
@@ -169,7 +240,9 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, doubl
     double slip_work = 0.0;
     for (std::uint32_t k0 = row_start[lo]; k0 < k_end; k0 += kBatch) {
       const int count = static_cast<int>(std::min<std::uint32_t>(kBatch, k_end - k0));
-      // 1. Gather.
+      // 1. Gather: each pair's indices and scalars, then its 3-vectors.
+      std::copy(pair_first + k0, pair_first + k0 + count, b.first);
+      std::copy(partner + k0, partner + k0 + count, b.second);
       for (int m = 0; m < count; ++m) {
         const std::uint32_t k = k0 + m;
         // The partners' data is an indexed access the hardware prefetcher cannot foresee: ask
@@ -181,36 +254,45 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, doubl
           __builtin_prefetch(&p.spin[ahead]);
           __builtin_prefetch(&p.radius[ahead]);
         }
-        const std::uint32_t i = pair_first[k], j = partner[k];
-        const Vec3 l = branch_vector<Periodic>(p, i, j, box);
-        b.branch_x[m] = l.x, b.branch_y[m] = l.y, b.branch_z[m] = l.z;
-        Vec3 dv = p.velocity[j] - p.velocity[i];
-        // Velocities are relative to the cell's homogeneous flow: add the flow's L l
-        // (docs/physics.md §13.1). A fixed cell skips it (results as without the term).
-        if constexpr (Periodic)
-          if (deforming) dv += box.flow_velocity(l);
-        b.dv_x[m] = dv.x, b.dv_y[m] = dv.y, b.dv_z[m] = dv.z;
-        const Vec3 wi = p.spin[i], wj = p.spin[j];
-        b.wi_x[m] = wi.x, b.wi_y[m] = wi.y, b.wi_z[m] = wi.z;
-        b.wj_x[m] = wj.x, b.wj_y[m] = wj.y, b.wj_z[m] = wj.z;
-        b.ri[m] = p.radius[i], b.rj[m] = p.radius[j];
-        if constexpr (Dashpot) b.mi[m] = p.mass[i], b.mj[m] = p.mass[j];
-        const Vec3 s = shear[k];
-        b.shear_x[m] = s.x, b.shear_y[m] = s.y, b.shear_z[m] = s.z;
-        if constexpr (!Uniform) {
-          const ContactProperties& props = (*properties)(p.material[i], p.material[j]);
+      }
+      gather_scalars<Dashpot>(p, b, count);
+      if constexpr (!Uniform) {
+        for (int m = 0; m < count; ++m) {
+          const ContactProperties& props = (*properties)(p.material[b.first[m]], p.material[b.second[m]]);
           b.youngs[m] = props.effective_youngs, b.shear_modulus[m] = props.effective_shear;
           b.friction[m] = props.friction, b.beta[m] = props.damping_beta;
           b.kn[m] = props.normal_stiffness, b.kt[m] = props.tangential_stiffness;
         }
-        b.first[m] = i;
-        b.second[m] = j;
       }
+      gather_vectors<Periodic>(p, box, deforming, shear + k0, b, count);
       // 2. Resolve (vectorised).
       resolve_batch<Law, Dashpot, Uniform>(b, count, dt, uniform);
       // 3. Accumulate in list order (an open pair adds zeros); store the history. A pair whose
       // second member lies in a later block goes to its own slot, added last.
-      for (int m = 0; m < count; ++m) {
+      int m = 0;
+#ifdef GRAINLAB_RECORD_TRANSPOSE
+      for (; m + 8 <= count; m += 8) {
+        simd::store_consecutive({_mm512_load_pd(b.shear_x + m), _mm512_load_pd(b.shear_y + m), _mm512_load_pd(b.shear_z + m)},
+                                shear + k0 + m);
+        __m256d f[8], tj[8];
+        simd::transpose_to_records({_mm512_load_pd(b.force_x + m), _mm512_load_pd(b.force_y + m), _mm512_load_pd(b.force_z + m)}, f);
+        simd::transpose_to_records(
+            {_mm512_load_pd(b.torque_j_x + m), _mm512_load_pd(b.torque_j_y + m), _mm512_load_pd(b.torque_j_z + m)}, tj);
+        for (int q = 0; q < 8; ++q) {
+          const std::uint32_t i = b.first[m + q], j = b.second[m + q];
+          const bool crossing = j >= hi;
+          // The first member's record is updated by consecutive pairs of its row: scalar, whose
+          // stores forward to the next pair's loads (a masked vector store does not).
+          force[i] -= Vec3{b.force_x[m + q], b.force_y[m + q], b.force_z[m + q]};
+          torque[i] += Vec3{b.torque_i_x[m + q], b.torque_i_y[m + q], b.torque_i_z[m + q]};
+          simd::add_to_record(crossing ? deferred_force[slot] : force[j], f[q]);
+          simd::add_to_record(crossing ? deferred_torque[slot] : torque[j], tj[q]);
+          slot += crossing;
+          slip_work += b.slip_work[m + q];
+        }
+      }
+#endif
+      for (; m < count; ++m) {
         shear[k0 + m] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
         const std::uint32_t i = b.first[m], j = b.second[m];
         const bool crossing = j >= hi;
@@ -240,17 +322,18 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, doubl
     for (std::size_t blk = 0; blk < blocks; ++blk) block_pass(blk, batch);
   }
 
-  // Cross pairs last, in ascending first member; then the applied load.
+  // Cross pairs last, in ascending first member, to the particles that have them.
   const std::uint32_t* __restrict cross_start = list.cross_start.data();
   const std::uint32_t* __restrict cross_slot = list.cross_slot.data();
-  const Vec3* __restrict applied = particles.applied_force.data();
-  for_each_index(n, threads, [=](std::size_t q) {
+  const std::uint32_t* __restrict cross_receiver = list.cross_receiver.data();
+  for_each_index(list.cross_receiver.size(), threads, [=](std::size_t r) {
+    const std::uint32_t q = cross_receiver[r];
     Vec3 f = force[q], t = torque[q];
     for (std::uint32_t c = cross_start[q]; c < cross_start[q + 1]; ++c) {
       f += deferred_force[cross_slot[c]];
       t += deferred_torque[cross_slot[c]];
     }
-    force[q] = f + applied[q];
+    force[q] = f;
     torque[q] = t;
   });
   double slip_work = 0.0;

@@ -34,12 +34,13 @@ struct CrossPairForces {
 
 // Evaluates every listed pair (overlap, Hertz–Mindlin or linear force, tangential history
 // update) and sets particles.force / torque to the sums of the contact forces and torques,
-// plus the applied force (particles.applied_force; added last, in the same pass).
+// plus the applied force (particles.applied_force; each particle's sum starts from it).
 // `shear_dt` is the time over which the current velocities acted (the step size; 0 at
 // initialisation, when nothing has moved yet).
 //
 // Summation order (fixed, so results never depend on the thread count, the skin or when the
-// list was rebuilt): the particles are cut into the list's fixed blocks. Within a block, a
+// list was rebuilt): the particles are cut into the list's fixed blocks. Starting from the
+// applied force, within a block a
 // particle's force is summed in list order (rows by ascending first member, each row by
 // ascending second member), except that pairs whose second member lies in a later block
 // ("cross pairs") are stored per slot and added to it last, in ascending first member. Blocks

@@ -176,7 +176,9 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
     if ((i + 1) % block == 0 || i + 1 == n) new_block_first_cross[i / block + 1] = static_cast<std::uint32_t>(cross_second.size());
   }
   for (std::size_t j = 0; j < n; ++j) new_cross_start[j + 1] += new_cross_start[j];
-  std::vector<std::uint32_t> new_cross_slot(cross_second.size());
+  std::vector<std::uint32_t> new_cross_slot(cross_second.size()), new_cross_receiver;
+  for (std::size_t j = 0; j < n; ++j)
+    if (new_cross_start[j + 1] > new_cross_start[j]) new_cross_receiver.push_back(static_cast<std::uint32_t>(j));
   {
     std::vector<std::uint32_t> fill(new_cross_start.begin(), new_cross_start.end() - 1);
     for (std::size_t s = 0; s < cross_second.size(); ++s) new_cross_slot[fill[cross_second[s]]++] = static_cast<std::uint32_t>(s);
@@ -193,6 +195,7 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
   block_first_cross = std::move(new_block_first_cross);
   cross_start = std::move(new_cross_start);
   cross_slot = std::move(new_cross_slot);
+  cross_receiver = std::move(new_cross_receiver);
   position_at_build = position;
   cell_length_at_build = box ? box->length() : Vec3{};
   max_cutoff = skin;

@@ -33,6 +33,9 @@ struct NeighborList {
   // the first member, are cross_slot[cross_start[j] .. cross_start[j + 1]).
   std::vector<std::uint32_t> cross_start;
   std::vector<std::uint32_t> cross_slot;
+  // The particles that are the second member of some cross pair, ascending: those the pass
+  // after the blocks visits.
+  std::vector<std::uint32_t> cross_receiver;
 
   // Contact history aligned with `partner`: the stored (capped) tangential force on j, N.
   std::vector<Vec3> shear_force;

@@ -1,0 +1,106 @@
+#pragma once
+// Moving eight particles' 3-vectors (arrays of Vec3, 24 bytes apart) into three 8-wide
+// registers, one per component, and back: the gather and the scatter of the pair loop
+// (contact/pair_forces.cpp). Each record is read or updated with one masked 256-bit access
+// and the eight are transposed with shuffles, in place of 24 scalar loads or read-modify-write
+// triples; the same scheme as GROMACS's SIMD layer (gatherLoadTranspose /
+// transposeScatterIncr, src/gromacs/simd/impl_x86_avx_512/).
+//
+// The arithmetic is the scalar code's, lane by lane (one rounding per operation, no fused
+// multiply-add): results are bit-identical to the scalar path, which remains for the tail of
+// a batch and for instruction sets without AVX-512.
+#include <cstdint>
+
+#include "geometry/vec3.hpp"
+
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#define GRAINLAB_RECORD_TRANSPOSE 1
+// GCC 12 warns inside its own AVX-512 intrinsics that their undefined pass-through operand may
+// be used uninitialised (GCC bug 105593, fixed in GCC 13): a false positive.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#pragma GCC diagnostic pop
+#else
+#include <immintrin.h>
+#endif
+
+namespace grainlab::simd {
+
+// x, y, z of eight records, lane q from record q.
+struct Components8 {
+  __m512d x, y, z;
+};
+
+// Record (x, y, z, 0); the masked load reads only the three doubles of the record (no read
+// past the last element of the array).
+inline __m256d load_record(const Vec3& v) { return _mm256_maskz_loadu_pd(0x7, &v.x); }
+
+// The three components of records base[index[0..7]].
+inline Components8 load_transpose(const Vec3* base, const std::uint32_t* index) {
+  // a0 = [r0 | r2], a1 = [r1 | r3], a2 = [r4 | r6], a3 = [r5 | r7] (256-bit halves)
+  const __m512d a0 = _mm512_insertf64x4(_mm512_castpd256_pd512(load_record(base[index[0]])), load_record(base[index[2]]), 1);
+  const __m512d a1 = _mm512_insertf64x4(_mm512_castpd256_pd512(load_record(base[index[1]])), load_record(base[index[3]]), 1);
+  const __m512d a2 = _mm512_insertf64x4(_mm512_castpd256_pd512(load_record(base[index[4]])), load_record(base[index[6]]), 1);
+  const __m512d a3 = _mm512_insertf64x4(_mm512_castpd256_pd512(load_record(base[index[5]])), load_record(base[index[7]]), 1);
+  // t0 = [x0 x1 | z0 z1 | x2 x3 | z2 z3], t1 = [y0 y1 | 0 0 | y2 y3 | 0 0], t2, t3 likewise for r4..r7
+  const __m512d t0 = _mm512_unpacklo_pd(a0, a1), t1 = _mm512_unpackhi_pd(a0, a1);
+  const __m512d t2 = _mm512_unpacklo_pd(a2, a3), t3 = _mm512_unpackhi_pd(a2, a3);
+  // 128-bit lanes (0, 2) of t0 then of t2: x; lanes (1, 3): z.
+  return {_mm512_shuffle_f64x2(t0, t2, 0x88), _mm512_shuffle_f64x2(t1, t3, 0x88), _mm512_shuffle_f64x2(t0, t2, 0xDD)};
+}
+
+// Eight records (x, y, z, 0) from the three components, record q in out[q].
+inline void transpose_to_records(const Components8& c, __m256d out[8]) {
+  const __m512d zero = _mm512_setzero_pd();
+  const __m512d t0 = _mm512_unpacklo_pd(c.x, c.y);  // [x0 y0 | x2 y2 | x4 y4 | x6 y6]
+  const __m512d t1 = _mm512_unpackhi_pd(c.x, c.y);  // [x1 y1 | x3 y3 | x5 y5 | x7 y7]
+  const __m512d t2 = _mm512_unpacklo_pd(c.z, zero);  // [z0 0 | z2 0 | z4 0 | z6 0]
+  const __m512d t3 = _mm512_unpackhi_pd(c.z, zero);  // [z1 0 | z3 0 | z5 0 | z7 0]
+  const __m512i low = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11), high = _mm512_setr_epi64(4, 5, 12, 13, 6, 7, 14, 15);
+  const __m512d r02 = _mm512_permutex2var_pd(t0, low, t2), r46 = _mm512_permutex2var_pd(t0, high, t2);
+  const __m512d r13 = _mm512_permutex2var_pd(t1, low, t3), r57 = _mm512_permutex2var_pd(t1, high, t3);
+  out[0] = _mm512_castpd512_pd256(r02), out[2] = _mm512_extractf64x4_pd(r02, 1);
+  out[4] = _mm512_castpd512_pd256(r46), out[6] = _mm512_extractf64x4_pd(r46, 1);
+  out[1] = _mm512_castpd512_pd256(r13), out[3] = _mm512_extractf64x4_pd(r13, 1);
+  out[5] = _mm512_castpd512_pd256(r57), out[7] = _mm512_extractf64x4_pd(r57, 1);
+}
+
+// target += v and target -= v for a record (x, y, z, 0); only the three doubles are written.
+inline void add_to_record(Vec3& target, __m256d v) {
+  _mm256_mask_storeu_pd(&target.x, 0x7, _mm256_add_pd(load_record(target), v));
+}
+inline void subtract_from_record(Vec3& target, __m256d v) {
+  _mm256_mask_storeu_pd(&target.x, 0x7, _mm256_sub_pd(load_record(target), v));
+}
+
+// The components of eight consecutive records, base[0..7] (24 doubles, three 512-bit loads).
+inline Components8 load_consecutive(const Vec3* base) {
+  const double* d = &base->x;
+  const __m512d s0 = _mm512_loadu_pd(d), s1 = _mm512_loadu_pd(d + 8), s2 = _mm512_loadu_pd(d + 16);
+  // Component c of record q is double 3q + c: picked from s0, s1 (indices 8..15), then s2.
+  const __m512d tx = _mm512_permutex2var_pd(s0, _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0), s1);
+  const __m512d ty = _mm512_permutex2var_pd(s0, _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0), s1);
+  const __m512d tz = _mm512_permutex2var_pd(s0, _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0), s1);
+  return {_mm512_permutex2var_pd(tx, _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13), s2),
+          _mm512_permutex2var_pd(ty, _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14), s2),
+          _mm512_permutex2var_pd(tz, _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15), s2)};
+}
+
+// base[0..7] = the records of c (the inverse of load_consecutive).
+inline void store_consecutive(const Components8& c, Vec3* base) {
+  double* d = &base->x;
+  // out0 = [x0 y0 z0 x1 y1 z1 x2 y2], out1 = [z2 x3 y3 z3 x4 y4 z4 x5], out2 = [y5 z5 x6 y6 z6 x7 y7 z7]
+  const __m512d u0 = _mm512_permutex2var_pd(c.x, _mm512_setr_epi64(0, 8, 0, 1, 9, 0, 2, 10), c.y);
+  const __m512d u1 = _mm512_permutex2var_pd(c.x, _mm512_setr_epi64(0, 3, 11, 0, 4, 12, 0, 5), c.y);
+  const __m512d u2 = _mm512_permutex2var_pd(c.x, _mm512_setr_epi64(13, 0, 6, 14, 0, 7, 15, 0), c.y);
+  _mm512_storeu_pd(d, _mm512_permutex2var_pd(u0, _mm512_setr_epi64(0, 1, 8, 3, 4, 9, 6, 7), c.z));
+  _mm512_storeu_pd(d + 8, _mm512_permutex2var_pd(u1, _mm512_setr_epi64(10, 1, 2, 11, 4, 5, 12, 7), c.z));
+  _mm512_storeu_pd(d + 16, _mm512_permutex2var_pd(u2, _mm512_setr_epi64(0, 13, 2, 3, 14, 5, 6, 15), c.z));
+}
+
+}  // namespace grainlab::simd
+
+#endif
