@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "contact/contact_kernel.hpp"
-#include "contact/record_transpose.hpp"
+#include "geometry/vec3x8.hpp"
 #include "util/parallel.hpp"
 
 namespace grainlab {
@@ -147,27 +147,19 @@ inline void gather_scalars(const ParticleView& p, PairBatch& __restrict b, int c
 // The 3-vectors of pairs [0, count) of a batch whose indices and scalars are gathered: the
 // branch vectors (minimum image), the velocity differences (plus the cell's flow), both spins,
 // and the tangential histories `shear[0, count)`. Eight pairs at a time by record transposes
-// where the instruction set has them (contact/record_transpose.hpp; the same operations lane by
+// where the instruction set has them (geometry/vec3x8.hpp; the same operations lane by
 // lane, so the same values), the rest one by one.
 template <bool Periodic>
 inline void gather_vectors(const ParticleView& p, const PeriodicBox& box, bool deforming, const Vec3* __restrict shear,
                            PairBatch& __restrict b, int count) {
   int m = 0;
-#ifdef GRAINLAB_RECORD_TRANSPOSE
+#ifdef GRAINLAB_VEC3X8
   for (; m + 8 <= count; m += 8) {
     const simd::Components8 xi = simd::load_transpose(p.position, b.first + m);
     const simd::Components8 xj = simd::load_transpose(p.position, b.second + m);
-    __m512d l[3] = {_mm512_sub_pd(xj.x, xi.x), _mm512_sub_pd(xj.y, xi.y), _mm512_sub_pd(xj.z, xi.z)};
-    if constexpr (Periodic) {
-      for (int a = 0; a < 3; ++a) {  // PeriodicBox::minimum_image, as selects
-        if (!box.periodic[a]) continue;
-        const double length_a = box.hi[a] - box.lo[a];
-        const __m512d length = _mm512_set1_pd(length_a), half = _mm512_set1_pd(0.5 * length_a);
-        const __mmask8 above = _mm512_cmp_pd_mask(l[a], half, _CMP_GT_OQ);
-        const __mmask8 below = _mm512_cmp_pd_mask(l[a], _mm512_sub_pd(_mm512_setzero_pd(), half), _CMP_LT_OQ);
-        l[a] = _mm512_mask_add_pd(_mm512_mask_sub_pd(l[a], above, l[a], length), below, l[a], length);
-      }
-    }
+    simd::Components8 branch{_mm512_sub_pd(xj.x, xi.x), _mm512_sub_pd(xj.y, xi.y), _mm512_sub_pd(xj.z, xi.z)};
+    if constexpr (Periodic) branch = simd::minimum_image(box, branch);
+    const __m512d l[3] = {branch.x, branch.y, branch.z};
     _mm512_store_pd(b.branch_x + m, l[0]), _mm512_store_pd(b.branch_y + m, l[1]), _mm512_store_pd(b.branch_z + m, l[2]);
     const simd::Components8 vi = simd::load_transpose(p.velocity, b.first + m);
     const simd::Components8 vj = simd::load_transpose(p.velocity, b.second + m);
@@ -270,7 +262,7 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, doubl
       // 3. Accumulate in list order (an open pair adds zeros); store the history. A pair whose
       // second member lies in a later block goes to its own slot, added last.
       int m = 0;
-#ifdef GRAINLAB_RECORD_TRANSPOSE
+#ifdef GRAINLAB_VEC3X8
       for (; m + 8 <= count; m += 8) {
         simd::store_consecutive({_mm512_load_pd(b.shear_x + m), _mm512_load_pd(b.shear_y + m), _mm512_load_pd(b.shear_z + m)},
                                 shear + k0 + m);

@@ -1,8 +1,11 @@
 #include "integrate/leapfrog.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <cstring>
 
+#include "geometry/vec3x8.hpp"
 #include "util/parallel.hpp"
 
 namespace grainlab {
@@ -22,6 +25,29 @@ inline double sign(double x) {
 inline double damp(double acceleration, double half_step_velocity, double dt, double alpha) {
   return acceleration * (1.0 - alpha * sign(acceleration * (half_step_velocity + 0.5 * dt * acceleration)));
 }
+#ifdef GRAINLAB_VEC3X8
+// sign and damp of eight lanes, the same bit operations and roundings as above.
+inline __m512d sign8(__m512d x) {
+  const __mmask8 nonzero = _mm512_cmp_pd_mask(x, _mm512_setzero_pd(), _CMP_NEQ_UQ);  // not +-0 (NaN: nonzero)
+  const __m512i sign_bit = _mm512_and_si512(_mm512_castpd_si512(x), _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ull)));
+  const __m512i one = _mm512_maskz_mov_epi64(nonzero, _mm512_set1_epi64(0x3FF0000000000000ll));
+  return _mm512_castsi512_pd(_mm512_or_si512(sign_bit, one));
+}
+inline __m512d damp8(__m512d acceleration, __m512d half_step_velocity, double dt, double alpha) {
+  const __m512d on_step = _mm512_add_pd(half_step_velocity, _mm512_mul_pd(_mm512_set1_pd(0.5 * dt), acceleration));
+  const __m512d factor = _mm512_sub_pd(_mm512_set1_pd(1.0),
+                                       _mm512_mul_pd(_mm512_set1_pd(alpha), sign8(_mm512_mul_pd(acceleration, on_step))));
+  return _mm512_mul_pd(acceleration, factor);
+}
+// lo + (x - lo) stretch (PeriodicBox::affine_image), lane by lane.
+inline simd::Components8 affine_image8(const PeriodicBox& cell, const simd::Components8& x, const Vec3& stretch) {
+  auto axis = [](__m512d c, double lo, double s) {
+    return _mm512_add_pd(_mm512_set1_pd(lo), _mm512_mul_pd(_mm512_sub_pd(c, _mm512_set1_pd(lo)), _mm512_set1_pd(s)));
+  };
+  return {axis(x.x, cell.lo.x, stretch.x), axis(x.y, cell.lo.y, stretch.y), axis(x.z, cell.lo.z, stretch.z)};
+}
+#endif
+
 }  // namespace
 
 void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, int threads) {
@@ -81,13 +107,68 @@ bool leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const 
     }
     return false;
   };
+  // Particles [8 g, 8 g + 8): eight at a time where none has a blocked degree of freedom and
+  // none leaves the cell (the wrap's rare case); otherwise, and for the last few, one by one.
+  auto update_group = [=](std::size_t group) {
+    const std::size_t i = 8 * group;
+    bool moved = false;
+#ifdef GRAINLAB_VEC3X8
+    std::uint64_t blocked8 = 1;
+    if (i + 8 <= n) std::memcpy(&blocked8, blocked_dofs + i, 8);
+    if (blocked8 == 0) {
+      const __m512d dt8 = _mm512_set1_pd(dt), one = _mm512_set1_pd(1.0);
+      const __m512d inv_mass = _mm512_div_pd(one, _mm512_loadu_pd(mass + i));
+      const __m512d inv_inertia = _mm512_div_pd(one, _mm512_loadu_pd(inertia + i));
+      simd::Components8 v = simd::load_consecutive(velocity + i), w = simd::load_consecutive(spin + i);
+      const simd::Components8 f = simd::load_consecutive(force + i), t = simd::load_consecutive(torque + i);
+      __m512d* const vk[3] = {&v.x, &v.y, &v.z};
+      __m512d* const wk[3] = {&w.x, &w.y, &w.z};
+      const __m512d fk[3] = {f.x, f.y, f.z}, tk[3] = {t.x, t.y, t.z};
+      for (int k = 0; k < 3; ++k) {
+        const __m512d a = damp8(_mm512_mul_pd(fk[k], inv_mass), *vk[k], dt, alpha);
+        *vk[k] = _mm512_add_pd(*vk[k], _mm512_mul_pd(dt8, _mm512_add_pd(a, _mm512_set1_pd(g[k]))));
+        *wk[k] = _mm512_add_pd(*wk[k], _mm512_mul_pd(dt8, damp8(_mm512_mul_pd(tk[k], inv_inertia), *wk[k], dt, alpha)));
+      }
+      simd::Components8 x = simd::load_consecutive(position + i);
+      if constexpr (Affine) x = affine_image8(cell, x, stretch);
+      x = {_mm512_add_pd(x.x, _mm512_mul_pd(v.x, dt8)), _mm512_add_pd(x.y, _mm512_mul_pd(v.y, dt8)),
+           _mm512_add_pd(x.z, _mm512_mul_pd(v.z, dt8))};
+      __mmask8 outside = 0;
+      if (wrap) {
+        const __m512d xk[3] = {x.x, x.y, x.z};
+        for (int k = 0; k < 3; ++k)
+          if (cell.periodic[k])
+            outside |= _mm512_cmp_pd_mask(xk[k], _mm512_set1_pd(cell.hi[k]), _CMP_GE_OQ) |
+                        _mm512_cmp_pd_mask(xk[k], _mm512_set1_pd(cell.lo[k]), _CMP_LT_OQ);
+      }
+      if (outside == 0) {
+        simd::store_consecutive(v, velocity + i);
+        simd::store_consecutive(w, spin + i);
+        simd::store_consecutive(x, position + i);
+        if constexpr (Check) {
+          simd::Components8 r = simd::load_consecutive(reference + i);
+          if constexpr (Affine) r = affine_image8(cell, r, reference_stretch);
+          simd::Components8 d{_mm512_sub_pd(x.x, r.x), _mm512_sub_pd(x.y, r.y), _mm512_sub_pd(x.z, r.z)};
+          if (wrap) d = simd::minimum_image(cell, d);
+          const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(d.x, d.x), _mm512_mul_pd(d.y, d.y)),
+                                           _mm512_mul_pd(d.z, d.z));
+          moved = _mm512_cmp_pd_mask(d2, _mm512_set1_pd(limit2), _CMP_GT_OQ) != 0;
+        }
+        return moved;
+      }
+    }
+#endif
+    for (std::size_t q = i; q < std::min(n, i + 8); ++q) moved = update(q) || moved;
+    return moved;
+  };
+  const std::size_t groups = (n + 7) / 8;
   bool moved = false;
   if (n >= kParallelThreshold) {
     // Contiguous ranges, as for_each_index (util/parallel.hpp).
 #pragma omp parallel for schedule(static) reduction(|| : moved) num_threads(team_size(threads))
-    for (std::size_t i = 0; i < n; ++i) moved = update(i) || moved;
+    for (std::size_t group = 0; group < groups; ++group) moved = update_group(group) || moved;
   } else {
-    for (std::size_t i = 0; i < n; ++i) moved = update(i) || moved;
+    for (std::size_t group = 0; group < groups; ++group) moved = update_group(group) || moved;
   }
   return moved;
 }

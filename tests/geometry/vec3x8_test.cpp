@@ -1,4 +1,4 @@
-// The record transposes of the pair loop (contact/record_transpose.hpp): eight Vec3 records in
+// The record transposes of the pair loop (geometry/vec3x8.hpp): eight Vec3 records in
 // and out of three 8-wide registers. Each value must arrive exactly (a transpose moves bits, it
 // computes nothing), and no access may touch a double outside the records it names: the last
 // record of an array, or the neighbour of an updated record.
@@ -8,11 +8,11 @@
 #include <random>
 #include <vector>
 
-#include "contact/record_transpose.hpp"
+#include "geometry/vec3x8.hpp"
 
 using namespace grainlab;
 
-#ifdef GRAINLAB_RECORD_TRANSPOSE
+#ifdef GRAINLAB_VEC3X8
 
 namespace {
 

@@ -1,20 +1,22 @@
 #pragma once
-// Moving eight particles' 3-vectors (arrays of Vec3, 24 bytes apart) into three 8-wide
-// registers, one per component, and back: the gather and the scatter of the pair loop
-// (contact/pair_forces.cpp). Each record is read or updated with one masked 256-bit access
-// and the eight are transposed with shuffles, in place of 24 scalar loads or read-modify-write
-// triples; the same scheme as GROMACS's SIMD layer (gatherLoadTranspose /
-// transposeScatterIncr, src/gromacs/simd/impl_x86_avx_512/).
+// Eight particles' 3-vectors in three 8-wide registers, one per component (AVX-512): moved in
+// from arrays of Vec3 (24 bytes apart) and back, and the periodic cell's minimum image on them.
+// The pair loop (contact/pair_forces.cpp) gathers its partners' records and scatters their
+// forces this way, and the integrator (integrate/leapfrog.cpp) updates eight consecutive
+// particles at once. Each record is read or updated with one masked 256-bit access and the
+// eight are transposed with shuffles, in place of 24 scalar loads or read-modify-write
+// triples: the scheme of GROMACS's SIMD layer (gatherLoadTranspose / transposeScatterIncr).
 //
 // The arithmetic is the scalar code's, lane by lane (one rounding per operation, no fused
-// multiply-add): results are bit-identical to the scalar path, which remains for the tail of
-// a batch and for instruction sets without AVX-512.
+// multiply-add): results are bit-identical to the scalar paths, which remain for the
+// remainders and for instruction sets without AVX-512.
 #include <cstdint>
 
+#include "geometry/periodic_box.hpp"
 #include "geometry/vec3.hpp"
 
 #if defined(__AVX512F__) && defined(__AVX512VL__)
-#define GRAINLAB_RECORD_TRANSPOSE 1
+#define GRAINLAB_VEC3X8 1
 // GCC 12 warns inside its own AVX-512 intrinsics that their undefined pass-through operand may
 // be used uninitialised (GCC bug 105593, fixed in GCC 13): a false positive.
 #if defined(__GNUC__) && !defined(__clang__)
@@ -99,6 +101,21 @@ inline void store_consecutive(const Components8& c, Vec3* base) {
   _mm512_storeu_pd(d, _mm512_permutex2var_pd(u0, _mm512_setr_epi64(0, 1, 8, 3, 4, 9, 6, 7), c.z));
   _mm512_storeu_pd(d + 8, _mm512_permutex2var_pd(u1, _mm512_setr_epi64(10, 1, 2, 11, 4, 5, 12, 7), c.z));
   _mm512_storeu_pd(d + 16, _mm512_permutex2var_pd(u2, _mm512_setr_epi64(0, 13, 2, 3, 14, 5, 6, 15), c.z));
+}
+
+// PeriodicBox::minimum_image lane by lane, as selects.
+inline Components8 minimum_image(const PeriodicBox& box, Components8 d) {
+  __m512d* component[3] = {&d.x, &d.y, &d.z};
+  for (int a = 0; a < 3; ++a) {
+    if (!box.periodic[a]) continue;
+    const double length_a = box.hi[a] - box.lo[a];
+    const __m512d length = _mm512_set1_pd(length_a), half = _mm512_set1_pd(0.5 * length_a);
+    __m512d& c = *component[a];
+    const __mmask8 above = _mm512_cmp_pd_mask(c, half, _CMP_GT_OQ);
+    const __mmask8 below = _mm512_cmp_pd_mask(c, _mm512_set1_pd(-0.5 * length_a), _CMP_LT_OQ);
+    c = _mm512_mask_add_pd(_mm512_mask_sub_pd(c, above, c, length), below, c, length);
+  }
+  return d;
 }
 
 }  // namespace grainlab::simd
