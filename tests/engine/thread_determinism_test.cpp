@@ -41,8 +41,11 @@ Simulation periodic_assembly() {
       for (int iz = 0; iz < per_edge; ++iz) {
         const Vec3 x{(ix + 0.5) * spacing, (iy + 0.5) * spacing, (iz + 0.5) * spacing};
         const double r = 0.5 * spacing * (0.96 + 0.08 * unit(rng));
-        sim.particles.add(x, r, {2.0 * (unit(rng) - 0.5), 2.0 * (unit(rng) - 0.5), 2.0 * (unit(rng) - 0.5)},
-                          {2000 * (unit(rng) - 0.5), 2000 * (unit(rng) - 0.5), 0}, 0, sim.materials[0].density);
+        // Spin drawn before velocity, each in a statement of its own: as function arguments
+        // their order of evaluation is up to the compiler (GCC's order kept).
+        const Vec3 w{2000 * (unit(rng) - 0.5), 2000 * (unit(rng) - 0.5), 0};
+        const Vec3 v{2.0 * (unit(rng) - 0.5), 2.0 * (unit(rng) - 0.5), 2.0 * (unit(rng) - 0.5)};
+        sim.particles.add(x, r, v, w, 0, sim.materials[0].density);
       }
   sim.settings.local_damping = 0.1;
   sim.settings.time_step = 0.25 * rayleigh_time_step(0.48 * spacing, 2650, 12e9, 0.15);

@@ -26,8 +26,11 @@ Simulation falling_assembly(double skin) {
         const Vec3 x{ix * 2.1 * r0, iy * 2.1 * r0, (iz + 0.6) * 2.1 * r0};
         if (x.x * x.x + x.y * x.y > std::pow(3.2 * 2.1 * r0, 2)) continue;
         const double r = r0 * (0.85 + 0.15 * unit(rng));
-        sim.particles.add(x, r, {1.0 * (unit(rng) - 0.5), 1.0 * (unit(rng) - 0.5), -2.0},
-                          {1000 * (unit(rng) - 0.5), 0, 0}, 0, sim.materials[0].density);
+        // Spin drawn before velocity, each in a statement of its own: as function arguments
+        // their order of evaluation is up to the compiler (GCC's order kept).
+        const Vec3 w{1000 * (unit(rng) - 0.5), 0, 0};
+        const Vec3 v{1.0 * (unit(rng) - 0.5), 1.0 * (unit(rng) - 0.5), -2.0};
+        sim.particles.add(x, r, v, w, 0, sim.materials[0].density);
       }
   Wall floor = plane_wall({0, 0, 0}, {0, 0, 1}, 1);
   Wall cylinder;

@@ -32,8 +32,9 @@ Particles specimen(std::vector<Vec3>& reference) {
   Particles p;
   for (int q = 0; q < 27; ++q) {
     const Vec3 x{box.hi.x * u(rng), box.hi.y * u(rng), box.hi.z * u(rng)};
-    p.add(x, 1e-4 * (1.0 + u(rng)), {u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5}, {u(rng) - 0.5, u(rng), -u(rng)}, 0,
-          2650.0, {}, q == 4 ? kBlockY | kBlockSpinZ : 0);
+    const double r = 1e-4 * (1.0 + u(rng));
+    const Vec3 v{u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5}, w{u(rng) - 0.5, u(rng), -u(rng)};
+    p.add(x, r, v, w, 0, 2650.0, {}, q == 4 ? kBlockY | kBlockSpinZ : 0);
     p.force.back() = {1e-3 * (u(rng) - 0.5), q % 3 == 0 ? 0.0 : 1e-3 * (u(rng) - 0.5), -1e-3 * u(rng)};
     p.torque.back() = {1e-7 * (u(rng) - 0.5), 1e-7 * (u(rng) - 0.5), 0.0};
     reference.push_back(q == 19 ? Vec3{x.x + 3e-4, x.y, x.z} : x);
