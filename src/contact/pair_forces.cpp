@@ -92,7 +92,6 @@ struct alignas(64) PairBatch {
   // The pair's contact properties (ContactProperties fields), one array per field; unused
   // when every pair has the same properties (one material).
   double youngs[kBatch], shear_modulus[kBatch], friction[kBatch], beta[kBatch], kn[kBatch], kt[kBatch];
-  std::uint32_t first[kBatch], second[kBatch];
 };
 
 template <class Law, bool Dashpot, bool Uniform>
@@ -136,11 +135,12 @@ void resolve_batch(PairBatch& __restrict b, int count, double dt, const ContactP
 
 // The radii (and with a dashpot the masses) of pairs [0, count) whose indices are gathered.
 template <bool Dashpot>
-inline void gather_scalars(const ParticleView& p, PairBatch& __restrict b, int count) {
+inline void gather_scalars(const ParticleView& p, const std::uint32_t* __restrict first,
+                           const std::uint32_t* __restrict second, PairBatch& __restrict b, int count) {
   int m = 0;
   for (; m < count; ++m) {
-    b.ri[m] = p.radius[b.first[m]], b.rj[m] = p.radius[b.second[m]];
-    if constexpr (Dashpot) b.mi[m] = p.mass[b.first[m]], b.mj[m] = p.mass[b.second[m]];
+    b.ri[m] = p.radius[first[m]], b.rj[m] = p.radius[second[m]];
+    if constexpr (Dashpot) b.mi[m] = p.mass[first[m]], b.mj[m] = p.mass[second[m]];
   }
 }
 
@@ -150,26 +150,27 @@ inline void gather_scalars(const ParticleView& p, PairBatch& __restrict b, int c
 // where the instruction set has them (geometry/vec3x8.hpp; the same operations lane by
 // lane, so the same values), the rest one by one.
 template <bool Periodic>
-inline void gather_vectors(const ParticleView& p, const PeriodicBox& box, bool deforming, const Vec3* __restrict shear,
-                           PairBatch& __restrict b, int count) {
+inline void gather_vectors(const ParticleView& p, const PeriodicBox& box, bool deforming,
+                           const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
+                           const Vec3* __restrict shear, PairBatch& __restrict b, int count) {
   int m = 0;
 #ifdef GRAINLAB_VEC3X8
   for (; m + 8 <= count; m += 8) {
-    const simd::Components8 xi = simd::load_transpose(p.position, b.first + m);
-    const simd::Components8 xj = simd::load_transpose(p.position, b.second + m);
+    const simd::Components8 xi = simd::load_transpose(p.position, first + m);
+    const simd::Components8 xj = simd::load_transpose(p.position, second + m);
     simd::Components8 branch{_mm512_sub_pd(xj.x, xi.x), _mm512_sub_pd(xj.y, xi.y), _mm512_sub_pd(xj.z, xi.z)};
     if constexpr (Periodic) branch = simd::minimum_image(box, branch);
     const __m512d l[3] = {branch.x, branch.y, branch.z};
     _mm512_store_pd(b.branch_x + m, l[0]), _mm512_store_pd(b.branch_y + m, l[1]), _mm512_store_pd(b.branch_z + m, l[2]);
-    const simd::Components8 vi = simd::load_transpose(p.velocity, b.first + m);
-    const simd::Components8 vj = simd::load_transpose(p.velocity, b.second + m);
+    const simd::Components8 vi = simd::load_transpose(p.velocity, first + m);
+    const simd::Components8 vj = simd::load_transpose(p.velocity, second + m);
     __m512d dv[3] = {_mm512_sub_pd(vj.x, vi.x), _mm512_sub_pd(vj.y, vi.y), _mm512_sub_pd(vj.z, vi.z)};
     if constexpr (Periodic)
       if (deforming)  // + L l, PeriodicBox::flow_velocity
         for (int a = 0; a < 3; ++a) dv[a] = _mm512_add_pd(dv[a], _mm512_mul_pd(_mm512_set1_pd(box.velocity_gradient[a]), l[a]));
     _mm512_store_pd(b.dv_x + m, dv[0]), _mm512_store_pd(b.dv_y + m, dv[1]), _mm512_store_pd(b.dv_z + m, dv[2]);
-    const simd::Components8 wi = simd::load_transpose(p.spin, b.first + m);
-    const simd::Components8 wj = simd::load_transpose(p.spin, b.second + m);
+    const simd::Components8 wi = simd::load_transpose(p.spin, first + m);
+    const simd::Components8 wj = simd::load_transpose(p.spin, second + m);
     _mm512_store_pd(b.wi_x + m, wi.x), _mm512_store_pd(b.wi_y + m, wi.y), _mm512_store_pd(b.wi_z + m, wi.z);
     _mm512_store_pd(b.wj_x + m, wj.x), _mm512_store_pd(b.wj_y + m, wj.y), _mm512_store_pd(b.wj_z + m, wj.z);
     const simd::Components8 s = simd::load_consecutive(shear + m);
@@ -177,7 +178,7 @@ inline void gather_vectors(const ParticleView& p, const PeriodicBox& box, bool d
   }
 #endif
   for (; m < count; ++m) {
-    const std::uint32_t i = b.first[m], j = b.second[m];
+    const std::uint32_t i = first[m], j = second[m];
     const Vec3 l = branch_vector<Periodic>(p, i, j, box);
     b.branch_x[m] = l.x, b.branch_y[m] = l.y, b.branch_z[m] = l.z;
     Vec3 dv = p.velocity[j] - p.velocity[i];
@@ -233,8 +234,8 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, doubl
     for (std::uint32_t k0 = row_start[lo]; k0 < k_end; k0 += kBatch) {
       const int count = static_cast<int>(std::min<std::uint32_t>(kBatch, k_end - k0));
       // 1. Gather: each pair's indices and scalars, then its 3-vectors.
-      std::copy(pair_first + k0, pair_first + k0 + count, b.first);
-      std::copy(partner + k0, partner + k0 + count, b.second);
+      const std::uint32_t* __restrict first = pair_first + k0;  // the batch's pairs (first[m], second[m])
+      const std::uint32_t* __restrict second = partner + k0;
       for (int m = 0; m < count; ++m) {
         const std::uint32_t k = k0 + m;
         // The partners' data is an indexed access the hardware prefetcher cannot foresee: ask
@@ -247,16 +248,16 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, doubl
           __builtin_prefetch(&p.radius[ahead]);
         }
       }
-      gather_scalars<Dashpot>(p, b, count);
+      gather_scalars<Dashpot>(p, first, second, b, count);
       if constexpr (!Uniform) {
         for (int m = 0; m < count; ++m) {
-          const ContactProperties& props = (*properties)(p.material[b.first[m]], p.material[b.second[m]]);
+          const ContactProperties& props = (*properties)(p.material[first[m]], p.material[second[m]]);
           b.youngs[m] = props.effective_youngs, b.shear_modulus[m] = props.effective_shear;
           b.friction[m] = props.friction, b.beta[m] = props.damping_beta;
           b.kn[m] = props.normal_stiffness, b.kt[m] = props.tangential_stiffness;
         }
       }
-      gather_vectors<Periodic>(p, box, deforming, shear + k0, b, count);
+      gather_vectors<Periodic>(p, box, deforming, first, second, shear + k0, b, count);
       // 2. Resolve (vectorised).
       resolve_batch<Law, Dashpot, Uniform>(b, count, dt, uniform);
       // 3. Accumulate in list order (an open pair adds zeros); store the history. A pair whose
@@ -271,7 +272,7 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, doubl
         simd::transpose_to_records(
             {_mm512_load_pd(b.torque_j_x + m), _mm512_load_pd(b.torque_j_y + m), _mm512_load_pd(b.torque_j_z + m)}, tj);
         for (int q = 0; q < 8; ++q) {
-          const std::uint32_t i = b.first[m + q], j = b.second[m + q];
+          const std::uint32_t i = first[m + q], j = second[m + q];
           const bool crossing = j >= hi;
           // The first member's record is updated by consecutive pairs of its row: scalar, whose
           // stores forward to the next pair's loads (a masked vector store does not).
@@ -286,7 +287,7 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, doubl
 #endif
       for (; m < count; ++m) {
         shear[k0 + m] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
-        const std::uint32_t i = b.first[m], j = b.second[m];
+        const std::uint32_t i = first[m], j = second[m];
         const bool crossing = j >= hi;
         const Vec3 f{b.force_x[m], b.force_y[m], b.force_z[m]};
         force[i] -= f;
