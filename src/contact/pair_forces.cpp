@@ -196,8 +196,8 @@ inline void gather_vectors(const ParticleView& p, const PeriodicBox& box, bool d
 }
 
 template <class Law, bool Dashpot, bool Periodic, bool Uniform>
-double accumulate(Particles& particles, const ContactPropertyTable& table, double dt, NeighborList& list,
-                  CrossPairForces& deferred, int threads) {
+double accumulate(Particles& particles, const ContactPropertyTable& table, const ContactProperties& uniform, double dt,
+                  NeighborList& list, CrossPairForces& deferred, int threads) {
   const std::size_t n = particles.size();
   const ParticleView p(particles);
   Vec3* __restrict force = particles.force.data();
@@ -211,7 +211,6 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, doubl
   const PeriodicBox box = list.periodic_box.value_or(PeriodicBox{});
   const bool deforming = box.deforming();
   const std::size_t block = list.block_size;
-  const ContactProperties uniform = table.pair.empty() ? ContactProperties{} : table.pair.front();
 
   const std::uint32_t* __restrict block_first_cross = list.block_first_cross.data();
   const ContactPropertyTable* properties = &table;
@@ -388,18 +387,32 @@ void dispatch(ContactLaw law, bool dashpot, bool periodic, F&& f) {
   else periodic ? by_law.template operator()<false, true>() : by_law.template operator()<false, false>();
 }
 
+// The contact properties of every listed pair when they are all the same, else null: a table
+// whose entries are all equal, or all particles of one material (the lab's grains: the walls'
+// material meets them only in wall contacts, which are not pairs).
+const ContactProperties* uniform_properties(const Particles& particles, const ContactPropertyTable& table) {
+  static const ContactProperties none{};
+  if (table.pair.empty()) return &none;
+  bool equal = true;
+  for (const ContactProperties& c : table.pair)
+    equal = equal && std::memcmp(&c, &table.pair.front(), sizeof(ContactProperties)) == 0;
+  if (equal || particles.size() == 0) return &table.pair.front();
+  const std::uint16_t first_material = particles.material[0];
+  std::uint16_t differs = 0;  // an OR over all particles (no early exit: the loop vectorises)
+  for (const std::uint16_t m : particles.material) differs |= static_cast<std::uint16_t>(m ^ first_material);
+  return differs == 0 ? &table(first_material, first_material) : nullptr;
+}
+
 }  // namespace
 
 double accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,
                               NeighborList& list, CrossPairForces& cross_forces, int threads) {
   cross_forces.resize(list.cross_pair_count());
-  bool uniform = true;  // one set of contact properties for every pair (one material)
-  for (const ContactProperties& c : table.pair)
-    uniform = uniform && std::memcmp(&c, &table.pair.front(), sizeof(ContactProperties)) == 0;
+  const ContactProperties* uniform = uniform_properties(particles, table);
   double slip_work = 0.0;
   dispatch(law, has_dashpot(table), list.periodic_box.has_value(), [&]<class Law, bool D, bool P>() {
-    if (uniform) slip_work = accumulate<Law, D, P, true>(particles, table, shear_dt, list, cross_forces, threads);
-    else slip_work = accumulate<Law, D, P, false>(particles, table, shear_dt, list, cross_forces, threads);
+    if (uniform) slip_work = accumulate<Law, D, P, true>(particles, table, *uniform, shear_dt, list, cross_forces, threads);
+    else slip_work = accumulate<Law, D, P, false>(particles, table, table.pair.front(), shear_dt, list, cross_forces, threads);
   });
   return slip_work;
 }
