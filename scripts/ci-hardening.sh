@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Hardening checks run by CI after the test suite:
-#  1. the whole test suite built with AddressSanitizer + UndefinedBehaviorSanitizer (gcc);
+#  1. the test suite built with AddressSanitizer + UndefinedBehaviorSanitizer (gcc), less its
+#     longest lab runs (listed below);
 #  2. the libFuzzer targets (clang) for the TOML loaders, the state reader and the packing
 #     importers, each for FUZZ_SECONDS (default 20; run longer by hand, e.g. FUZZ_SECONDS=3600).
 # A crash found by a fuzzer is saved as fuzz/crash-* and fails this script; turn it into a
@@ -11,20 +12,30 @@ FUZZ_SECONDS="${FUZZ_SECONDS:-20}"
 
 echo "== sanitizer build (ASan + UBSan) and test suite"
 # Without the Python module: an instrumented extension cannot load into an uninstrumented
-# interpreter (the Python tests run in the regular build).
-# Line tables only (-g1): a sanitizer report still names file and line, and the instrumented
-# build compiles about a third faster than with full debug information (-g).
-DEBUG_FLAGS='-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG'
+# interpreter (the Python tests run in the regular build); without the micro-benchmarks (never
+# run here).
+# -O1 (the optimisation AddressSanitizer's documentation asks for as the least) with line
+# tables only (-g1): a sanitizer report still names file and line, and the build compiles
+# faster than at -O2 -g (422 s against 490 s at -O2 -g1 and ~630 s at -O2 -g on this machine).
+DEBUG_FLAGS='-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG'
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "${DEBUG_FLAGS}" -DGRAINLAB_PYTHON=OFF -DGRAINLAB_SLURM_TESTS=OFF \
+  -DCMAKE_DISABLE_FIND_PACKAGE_benchmark=ON \
   -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
 cmake --build build-asan -j2
 echo "== sanitizer build done after ${SECONDS} s"
-# Two tests are left out here, the longest under the sanitizers (157 s and 111 s of the 1,173 s
-# the instrumented suite took on one core): a whole study interrupted and resumed (its jobs run
-# the lab code the Resume and Study tests already run instrumented) and the periodic cell's
-# servo held for many steps on two specimens (the code of the other PeriodicCell tests).
-# Both run in the regular build.
-ASAN_EXCLUDE='^(Study\.InterruptedAndResumedGivesTheSameReport|PeriodicCell\.ServoIsStableForDenseAndLooseSpecimens)$'
+# Left out here: the tests that run lab stages for many steps, each over 25 s instrumented on
+# one core (together ~740 of the ~1,170 s the whole instrumented suite took at -O2). What they
+# run stays instrumented in shorter tests: the study runner in Study.RunsJobsSideBySide (kept,
+# the longest left), checkpoints and resume in the RunDirectory and TriaxialLab branch/resume
+# tests, the stage laws (CSD included) in the StageLaws tests and the lab's drained and
+# isotropic stages, the periodic cell in its preparation, drained, isotropic and boundary tests.
+# All of them run in the regular build.
+ASAN_EXCLUDE='^(Study\.InterruptedAndResumedGivesTheSameReport'\
+'|Resume\.(AfterSigintAndSigkillSeriesIsIdenticalAndCorruptCheckpointsAreRefused|PreparationStoppedAfterACompactionTrialContinuesFromItsCheckpoint)'\
+'|TriaxialLab\.CsdHoldsQWhilePDecreasesInBothModes'\
+'|TimeStepSafety\.LeapfrogEnergyErrorInAJammedPackingScalesWithTheSquareOfTheStep'\
+'|PeriodicCell\.(ServoIsStableForDenseAndLooseSpecimens|CsdHoldsQWhileTheMeanStressFalls|WorkOfTheCellEqualsStoredPlusDissipatedEnergy'\
+'|ConstantMeanStressHoldsP|UndrainedKeepsTheVolume|InterruptedRunResumesBitIdentical))$'
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j2 \
   -E "${ASAN_EXCLUDE}"
 echo "== sanitizer suite done after ${SECONDS} s"
