@@ -23,20 +23,21 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "${DEBUG_FLAGS}" -DGR
   -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
 cmake --build build-asan -j2
 echo "== sanitizer build done after ${SECONDS} s"
-# Left out here: thirteen tests that run lab stages for many steps (together ~740 of the
+# Left out here: fifteen tests that run lab stages for many steps (together ~800 of the
 # ~1,170 s the whole instrumented suite took on one core at -O2). What they run stays
-# instrumented in shorter tests: the study runner in Study.RunsJobsSideBySide and the state and
-# checkpoint bytes in StateReproducibility (both kept although long), checkpoints and resume in
-# the RunDirectory and TriaxialLab branch/resume tests, the stage laws (CSD included) in the
-# StageLaws tests and the lab's drained and isotropic stages, the periodic cell in its
-# preparation and boundary tests. All of them run in the regular build.
+# instrumented in shorter tests: the study runner in Study.RunsJobsSideBySide (kept although
+# long), the state writer in StateReproducibility.SavingOneModelTwice,
+# checkpoints and resume in the RunDirectory and TriaxialLab branch/resume tests, the stage
+# laws (CSD included) in the StageLaws tests and the lab's drained and isotropic stages, the
+# periodic cell in its preparation test. All of them run in the regular build.
 ASAN_EXCLUDE='^(Study\.InterruptedAndResumedGivesTheSameReport'\
 '|Resume\.(AfterSigintAndSigkillSeriesIsIdenticalAndCorruptCheckpointsAreRefused|PreparationStoppedAfterACompactionTrialContinuesFromItsCheckpoint)'\
 '|TriaxialLab\.CsdHoldsQWhilePDecreasesInBothModes'\
 '|TimeStepSafety\.LeapfrogEnergyErrorInAJammedPackingScalesWithTheSquareOfTheStep'\
+'|StateReproducibility\.TwoIdenticalRunsWriteIdenticalStatesAndCheckpoints'\
 '|PeriodicCell\.(ServoIsStableForDenseAndLooseSpecimens|CsdHoldsQWhileTheMeanStressFalls|WorkOfTheCellEqualsStoredPlusDissipatedEnergy'\
 '|ConstantMeanStressHoldsP|UndrainedKeepsTheVolume|InterruptedRunResumesBitIdentical|IsotropicTargetHeldOnEachAxis'\
-'|DrainedHoldsSigma2EqualSigma3))$'
+'|DrainedHoldsSigma2EqualSigma3|StateOfOneBoundaryIsRefusedByTheOther))$'
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j2 \
   -E "${ASAN_EXCLUDE}"
 echo "== sanitizer suite done after ${SECONDS} s"

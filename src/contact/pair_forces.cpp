@@ -72,9 +72,10 @@ inline Vec3 branch_vector(const ParticleView& p, std::size_t i, std::uint32_t j,
 }
 
 // A batch of consecutive listed pairs in structure-of-arrays form. The pair loop runs in three
-// passes over a batch: gather the particle data (scalar, indexed), resolve the contacts (a
-// loop without branches or indexed memory access, which the compiler vectorises), then
-// accumulate the forces in list order (scalar, branch-free). Vectorising across contacts is
+// passes over a batch: gather the particle data (indexed; eight records at a time by
+// transposes, geometry/vec3x8.hpp), resolve the contacts (a loop without branches or indexed
+// memory access, which the compiler vectorises), then accumulate the forces in list order
+// (branch-free; transposes back for the second members). Vectorising across contacts is
 // what breaks the long dependency chain of one Hertz–Mindlin contact (three square roots, two
 // divisions).
 constexpr int kBatch = 64;
