@@ -138,8 +138,7 @@ void resolve_batch(PairBatch& __restrict b, int count, double dt, const ContactP
 template <bool Dashpot>
 inline void gather_scalars(const ParticleView& p, const std::uint32_t* __restrict first,
                            const std::uint32_t* __restrict second, PairBatch& __restrict b, int count) {
-  int m = 0;
-  for (; m < count; ++m) {
+  for (int m = 0; m < count; ++m) {
     b.ri[m] = p.radius[first[m]], b.rj[m] = p.radius[second[m]];
     if constexpr (Dashpot) b.mi[m] = p.mass[first[m]], b.mj[m] = p.mass[second[m]];
   }
@@ -159,16 +158,18 @@ inline void gather_vectors(const ParticleView& p, const PeriodicBox& box, bool d
   for (; m + 8 <= count; m += 8) {
     const simd::Components8 xi = simd::load_transpose(p.position, first + m);
     const simd::Components8 xj = simd::load_transpose(p.position, second + m);
-    simd::Components8 branch{_mm512_sub_pd(xj.x, xi.x), _mm512_sub_pd(xj.y, xi.y), _mm512_sub_pd(xj.z, xi.z)};
-    if constexpr (Periodic) branch = simd::minimum_image(box, branch);
-    const __m512d l[3] = {branch.x, branch.y, branch.z};
-    _mm512_store_pd(b.branch_x + m, l[0]), _mm512_store_pd(b.branch_y + m, l[1]), _mm512_store_pd(b.branch_z + m, l[2]);
+    simd::Components8 l{_mm512_sub_pd(xj.x, xi.x), _mm512_sub_pd(xj.y, xi.y), _mm512_sub_pd(xj.z, xi.z)};
+    if constexpr (Periodic) l = simd::minimum_image(box, l);
+    _mm512_store_pd(b.branch_x + m, l.x), _mm512_store_pd(b.branch_y + m, l.y), _mm512_store_pd(b.branch_z + m, l.z);
     const simd::Components8 vi = simd::load_transpose(p.velocity, first + m);
     const simd::Components8 vj = simd::load_transpose(p.velocity, second + m);
     __m512d dv[3] = {_mm512_sub_pd(vj.x, vi.x), _mm512_sub_pd(vj.y, vi.y), _mm512_sub_pd(vj.z, vi.z)};
     if constexpr (Periodic)
       if (deforming)  // + L l, PeriodicBox::flow_velocity
-        for (int a = 0; a < 3; ++a) dv[a] = _mm512_add_pd(dv[a], _mm512_mul_pd(_mm512_set1_pd(box.velocity_gradient[a]), l[a]));
+        for (int a = 0; a < 3; ++a) {
+          const __m512d la = a == 0 ? l.x : (a == 1 ? l.y : l.z);
+          dv[a] = _mm512_add_pd(dv[a], _mm512_mul_pd(_mm512_set1_pd(box.velocity_gradient[a]), la));
+        }
     _mm512_store_pd(b.dv_x + m, dv[0]), _mm512_store_pd(b.dv_y + m, dv[1]), _mm512_store_pd(b.dv_z + m, dv[2]);
     const simd::Components8 wi = simd::load_transpose(p.spin, first + m);
     const simd::Components8 wj = simd::load_transpose(p.spin, second + m);
