@@ -195,16 +195,28 @@ every = 200
     t.run();
     const double held = t.stage_results()[1].held_q;
     const auto rows = read_series(temp_dir() + "/csd-" + mode + "/series.csv");
-    double worst = 0.0, p_first = 0.0, p_last = 0.0;
+    // The first row after the switch carries the handover: the platens stop following the
+    // drained stage's strain rate and the grains behind them run on, so the proportional servo
+    // (closing a fraction alpha of its error per step) lags by about v dt K / alpha. That lag
+    // grows with the time step: measured 0.9-1.0 % at time_step_factor 0.25 and 2.0-2.2 % at
+    // 0.5 (docs/performance.md, "The time step"). Every later row is the held state.
+    double handover = -1.0, worst = 0.0, p_first = 0.0, p_last = 0.0;
     for (const auto& r : rows) {
       if (r.at("stage_index") != 2) continue;
-      if (p_first == 0.0) p_first = r.at("p_walls_kPa");
+      const double error = std::abs(r.at("q_walls_kPa") * 1e3 / held - 1.0);
+      if (handover < 0.0) {
+        handover = error;
+        p_first = r.at("p_walls_kPa");
+        continue;
+      }
       p_last = r.at("p_walls_kPa");
-      worst = std::max(worst, std::abs(r.at("q_walls_kPa") * 1e3 / held - 1.0));
+      worst = std::max(worst, error);
     }
-    std::printf("  csd %s: held q %.2f kPa, max |q/q_held - 1| = %.4f, p' %.1f -> %.1f kPa, stop: %s\n", mode,
-                held / 1e3, worst, p_first, p_last, t.stage_results()[1].stop_reason.c_str());
-    EXPECT_LT(worst, 0.02);             // q held within 2 % ...
+    std::printf("  csd %s: held q %.2f kPa, |q/q_held - 1| = %.4f at the handover, max %.4f after it, p' %.1f -> %.1f kPa, stop: %s\n",
+                mode, held / 1e3, handover, worst, p_first, p_last, t.stage_results()[1].stop_reason.c_str());
+    EXPECT_GE(handover, 0.0);           // the stage wrote rows
+    EXPECT_LT(handover, 0.03);          // the handover lag: within 3 % at factor 0.5 ...
+    EXPECT_LT(worst, 0.006);            // ... then q held within 0.6 % ...
     EXPECT_LT(p_last, p_first - 20.0);  // ... while p' falls
   }
 }

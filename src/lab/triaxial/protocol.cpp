@@ -185,7 +185,7 @@ ProtocolSpec load_protocol(const std::string& file) {
   ProtocolSpec p;
   p.file = file;
   if (auto t = root.table("simulation")) {
-    p.time_step_factor = t->number("time_step_factor", 0.25);
+    p.time_step_factor = t->number("time_step_factor", 0.5);
     t->require_range("time_step_factor", p.time_step_factor, 0.0, 1.0, true, false);
     p.local_damping = t->number("local_damping", 0.1);
     t->require_range("local_damping", p.local_damping, 0.0, 1.0, false, true);

@@ -44,7 +44,7 @@ struct ProtocolSpec {
   std::string file;
   Boundary boundary = Boundary::rigid_walls;
   Material grain, wall;
-  double time_step_factor = 0.25;           // x Rayleigh step of the smallest particle
+  double time_step_factor = 0.5;            // x Rayleigh step of the smallest particle (docs/performance.md "The time step")
   double local_damping = 0.1;               // the paper's value
   double density_scaling = 1.0;             // mass multiplier (off = 1)
   ServoSettings servo;
