@@ -33,4 +33,16 @@ inline void for_each_index(std::size_t n, int threads, Body&& body) {
   }
 }
 
+// Batches of a loop over `work` items (e.g. 64 wall candidates each): in parallel, one
+// contiguous range of batches per thread, when the items are many enough.
+template <class Body>
+inline void for_each_batch(std::size_t batches, std::size_t work, int threads, Body&& body) {
+  if (work >= kParallelThreshold) {
+#pragma omp parallel for schedule(static) num_threads(team_size(threads))
+    for (std::size_t b = 0; b < batches; ++b) body(b);
+  } else {
+    for (std::size_t b = 0; b < batches; ++b) body(b);
+  }
+}
+
 }  // namespace grainlab

@@ -1,4 +1,5 @@
 #pragma once
+#include <cmath>
 #include <vector>
 
 #include "contact/contact_properties.hpp"
@@ -18,7 +19,24 @@ struct WallContactGeometry {
   Vec3 wall_velocity;
   double gap;
 };
-WallContactGeometry wall_contact_geometry(const Wall& wall, const Vec3& x);
+// A plane through `point` with unit `normal` (towards the particles), moving along it.
+inline WallContactGeometry plane_contact_geometry(const Vec3& point, const Vec3& normal, double normal_velocity,
+                                                  const Vec3& x) {
+  return {normal, normal * normal_velocity, dot(x - point, normal)};
+}
+// The inside of a cylinder about the z-parallel axis through (axis_x, axis_y), radius growing at
+// radius_rate; the axial range is the caller's.
+inline WallContactGeometry cylinder_contact_geometry(double axis_x, double axis_y, double radius, double radius_rate,
+                                                     const Vec3& x) {
+  const double dx = x.x - axis_x, dy = x.y - axis_y;
+  const double rho = std::sqrt(dx * dx + dy * dy);
+  const Vec3 radial = rho > 0 ? Vec3{dx / rho, dy / rho, 0.0} : Vec3{1.0, 0.0, 0.0};
+  return {-radial, radial * radius_rate, radius - rho};
+}
+inline WallContactGeometry wall_contact_geometry(const Wall& w, const Vec3& x) {
+  return w.type == WallType::plane ? plane_contact_geometry(w.point, w.normal, w.normal_velocity, x)
+                                   : cylinder_contact_geometry(w.axis_x, w.axis_y, w.radius, w.radius_rate, x);
+}
 
 // Distance from the particle centre to the contact point, along -normal: the middle of the
 // overlap, R - delta/2 (as for two spheres, docs/physics.md §1.1).
