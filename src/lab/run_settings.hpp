@@ -25,9 +25,11 @@ struct RunSettings {
   std::optional<double> skin_factor;
 };
 
-// The preparations' Verlet skin, as a fraction of the smallest diameter: a tenth (PFC and
-// LAMMPS granular examples use 0.1-0.3 d; docs/performance.md measures the choice).
-inline constexpr double kDefaultSkinFactor = 0.1;
+// The preparations' Verlet skin, as a fraction of the smallest diameter: 0.02, 3 um at the quick
+// job's 0.15 mm (LAMMPS granular examples use a skin of 0.1-0.3 d, the benchmark here ~1 % of
+// the mean diameter). Measured against 0.1 in docs/performance.md ("Round four"): 11-15 %
+// faster on a 3,000-sphere stage, 5 % at full size, the same series to the last bit.
+inline constexpr double kDefaultSkinFactor = 0.02;
 
 // The skin of `factor` for a model whose smallest sphere has diameter d_min, m.
 inline double verlet_skin(double factor, double d_min) { return factor * d_min; }

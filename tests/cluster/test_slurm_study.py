@@ -60,7 +60,7 @@ stop = { q_kPa = 60.0, axial_strain = 0.05 }
 name = "csd"
 type = "csd"
 csd_mode = "mean_stress_ramp"
-mean_stress_rate_kPa_s = 4000.0
+mean_stress_rate_kPa_s = 800.0       # about a minute of CPU at time_step_factor 0.5 and skin 0.02 d_min
 stop = { q_below_fraction = 0.8, max_steps = 1000000 }
 """
 

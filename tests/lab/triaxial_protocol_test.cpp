@@ -131,19 +131,19 @@ TEST_F(TriaxialLab, IsotropicConsolidationHoldsTargetAndContactStressMatchesWall
 }
 
 TEST_F(TriaxialLab, VerletSkinFactorSetsTheSkinOfATestFromAState) {
-  // The preparation's skin: a tenth of the smallest diameter (the default factor).
+  // The preparation's skin: 0.02 of the smallest diameter (the default factor).
   const auto& radius = prepared_->sim().particles.radius;
   const double d_min = 2 * *std::min_element(radius.begin(), radius.end());
-  EXPECT_DOUBLE_EQ(prepared_->sim().settings.skin, 0.1 * d_min);
+  EXPECT_DOUBLE_EQ(prepared_->sim().settings.skin, 0.02 * d_min);
   // A test from that state keeps it without the key and takes the factor with it; the list is
   // then rebuilt at once (the next step builds it again from the new skin).
   const std::string stage = "[[stages]]\nname = \"hold\"\ntype = \"isotropic\"\np_kPa = 200.0\n[stages.stop]\nmax_steps = 10\n";
   TriaxialTest same = branch("skin-same", stage);
   same.load_start_state(*consolidated_);
-  EXPECT_DOUBLE_EQ(same.sim().settings.skin, 0.1 * d_min);
-  TriaxialTest smaller = branch("skin-smaller", "[simulation]\nverlet_skin_factor = 0.02\n" + stage);
+  EXPECT_DOUBLE_EQ(same.sim().settings.skin, 0.02 * d_min);
+  TriaxialTest smaller = branch("skin-smaller", "[simulation]\nverlet_skin_factor = 0.01\n" + stage);
   smaller.load_start_state(*consolidated_);
-  EXPECT_DOUBLE_EQ(smaller.sim().settings.skin, 0.02 * d_min);
+  EXPECT_DOUBLE_EQ(smaller.sim().settings.skin, 0.01 * d_min);
   const std::uint64_t builds = smaller.sim().neighbors.build_count;
   smaller.sim().advance();
   EXPECT_EQ(smaller.sim().neighbors.build_count, builds + 1);
