@@ -61,7 +61,10 @@ checkpoint_every = 2500
 
   std::random_device device;
   std::mt19937 random(device());
-  std::uniform_real_distribution<double> moment(0.2 * seconds, 0.8 * seconds);
+  // The signal falls in the first part of the run: the reference may have run on a loaded
+  // machine (ctest -j2) and this one on an idle core, up to twice as fast (seen in CI: a
+  // 2.18 s reference, a 1.2 s run, a SIGINT at 1.24 s that came after the end).
+  std::uniform_real_distribution<double> moment(0.1 * seconds, 0.35 * seconds);
   for (const char* signal : {"INT", "KILL"}) {
     const std::string out = d + (signal[0] == 'I' ? "/sigint" : "/sigkill");
     const double delay = moment(random);
