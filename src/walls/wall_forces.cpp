@@ -40,20 +40,12 @@ struct alignas(64) WallBatch {
   double overlap[kWallBatch];  // m, 0 for a candidate that does not touch
 };
 
-// One wall's geometry, read once per step (the batch loop then holds it in registers).
-struct WallShape {
-  Vec3 point, normal;
-  double normal_velocity, axis_x, axis_y, radius, radius_rate, z_min, z_max;
-  explicit WallShape(const Wall& w)
-      : point(w.point), normal(w.normal), normal_velocity(w.normal_velocity), axis_x(w.axis_x), axis_y(w.axis_y),
-        radius(w.radius), radius_rate(w.radius_rate), z_min(w.z_min), z_max(w.z_max) {}
-};
-
 // The contacts of candidates [0, count): wall_contact_geometry and the contact law, lane by
 // lane, branch-free. An open candidate is resolved at zero overlap and its results zeroed.
 template <class Law, bool Dashpot, bool Plane>
-void resolve_wall_batch(WallBatch& __restrict b, int count, const WallShape& w, double dt) {
-  // The shape in locals: loop invariants the vectoriser broadcasts.
+void resolve_wall_batch(WallBatch& __restrict b, int count, const Wall& w, double dt) {
+  // The wall's shape in locals: loop invariants the vectoriser broadcasts (read through `w`,
+  // they would be reloaded as aggregates, which stops the vectoriser).
   const Vec3 point{w.point.x, w.point.y, w.point.z}, normal{w.normal.x, w.normal.y, w.normal.z};
   const double normal_velocity = w.normal_velocity, axis_x = w.axis_x, axis_y = w.axis_y;
   const double wall_radius = w.radius, radius_rate = w.radius_rate, z_min = w.z_min, z_max = w.z_max;
@@ -109,7 +101,6 @@ void wall_loop(Wall& w, const ContactProperties* props, double dt, Particles& p,
   w.contact_normal_force.resize(m);
   w.contact_overlap.resize(m);
   w.contact_stiffness.resize(m);
-  const WallShape shape(w);
   const std::size_t batches = (m + kWallBatch - 1) / kWallBatch;
   auto batch_pass = [&](std::size_t batch) {
     WallBatch b;
@@ -130,7 +121,7 @@ void wall_loop(Wall& w, const ContactProperties* props, double dt, Particles& p,
       b.kn[k] = cp.normal_stiffness, b.kt[k] = cp.tangential_stiffness, b.radius_factor[k] = cp.radius_factor;
       b.shear_x[k] = shear[k].x, b.shear_y[k] = shear[k].y, b.shear_z[k] = shear[k].z;
     }
-    resolve_wall_batch<Law, Dashpot, Plane>(b, count, shape, dt);
+    resolve_wall_batch<Law, Dashpot, Plane>(b, count, w, dt);
     for (int k = 0; k < count; ++k) {
       const std::size_t c = c0 + k;
       shear[k] = {b.shear_x[k], b.shear_y[k], b.shear_z[k]};
