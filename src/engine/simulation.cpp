@@ -10,6 +10,7 @@
 #include "contact/pair_forces.hpp"
 #include "engine/contact_view.hpp"
 #include "geometry/spatial_sort.hpp"
+#include "geometry/verlet_skin.hpp"
 #include "integrate/leapfrog.hpp"
 #include "walls/wall_forces.hpp"
 
@@ -64,15 +65,28 @@ void Simulation::initialize() {
   initialized_ = true;
 }
 
+// A list that expired by motion sets the skin of the next one; a first build, or one forced by
+// a model change, a sort or a load, keeps the skin it has (the largest at first).
+double Simulation::skin_of_next_build() const {
+  const bool adaptive = settings.min_skin > 0.0 && settings.min_skin < settings.skin;
+  if (!adaptive || neighbors.build_count == 0) return settings.skin;
+  const double current = std::clamp(neighbors.skin, settings.min_skin, settings.skin);
+  if (!list_expired_ || steps_since_build_ == 0 || particles.size() == 0) return current;
+  const double d_min = 2.0 * *std::min_element(particles.radius.begin(), particles.radius.end());
+  return next_verlet_skin(current, steps_since_build_, d_min, settings.min_skin, settings.skin);
+}
+
 void Simulation::rebuild_neighbors() {
   if (settings.periodic)
     for (Vec3& x : particles.position) x = settings.periodic->wrap(x);
-  neighbors.build(particles.position, particles.radius, settings.skin, settings.periodic, loop_threads());
+  neighbors.build(particles.position, particles.radius, skin_of_next_build(), settings.periodic, loop_threads());
   for (Wall& w : walls) {
-    w.candidates.assign(find_wall_candidates(w, particles, settings.skin));
+    w.candidates.assign(find_wall_candidates(w, particles, neighbors.skin));
     w.travel_since_build = 0.0;
   }
   walls_with_candidates_ = walls.size();
+  steps_since_build_ = 0;
+  list_expired_ = false;
 }
 
 bool Simulation::sort_due(std::uint64_t step_index) const {
@@ -192,7 +206,7 @@ bool Simulation::integrate() {
   const bool cell_changed = settings.periodic && !(settings.periodic->length() == neighbors.cell_length_at_build);
   return integrate_leapfrog(particles, settings.time_step, settings.local_damping, settings.gravity,
                             settings.periodic ? &*settings.periodic : nullptr, neighbors.position_at_build,
-                            0.5 * settings.skin, loop_threads()) || cell_changed;
+                            0.5 * neighbors.skin, loop_threads()) || cell_changed;
 }
 
 // The cell and the particles move with the homogeneous flow (docs/physics.md §13.1). Verlet
@@ -207,7 +221,7 @@ bool Simulation::integrate_in_deforming_cell() {
   for (int k = 0; k < 3; ++k)
     if (neighbors.cell_length_at_build[k] > 0.0)
       shrink = std::max(shrink, 1.0 - next.length()[k] / neighbors.cell_length_at_build[k]);
-  const double allowed = 0.5 * (settings.skin - shrink * neighbors.max_cutoff);
+  const double allowed = 0.5 * (neighbors.skin - shrink * neighbors.max_cutoff);
   const bool rebuild = integrate_leapfrog_in_deforming_cell(particles, dt, settings.local_damping, settings.gravity, box,
                                                             neighbors.position_at_build, neighbors.cell_length_at_build,
                                                             allowed, loop_threads());
@@ -225,7 +239,9 @@ void Simulation::advance() {
   const bool new_walls = adopt_model_changes();
   bool rebuild = integrate() || new_walls;                  // v(t+dt/2), x(t+dt); moved beyond skin/2?
   for (Wall& w : walls) w.move(settings.time_step);         // prescribed / servo-set wall motion
-  for (const Wall& w : walls) rebuild = rebuild || w.travel_since_build > 0.5 * settings.skin;
+  for (const Wall& w : walls) rebuild = rebuild || w.travel_since_build > 0.5 * neighbors.skin;
+  ++steps_since_build_;
+  list_expired_ = rebuild;
   if (sort_due(step + 1)) sort_particles();                // spatial sorting on schedule
   if (rebuild) rebuild_neighbors();                         // neighbour search
   evaluate_forces();                                        // F(t+dt): contacts, walls, applied loads

@@ -23,6 +23,10 @@ struct Settings {
   double local_damping = 0.0;        // Cundall/PFC local damping coefficient alpha, [0, 1)
   Vec3 gravity{0, 0, 0};             // m/s^2
   double skin = 0.0;                 // m, Verlet skin; 0 = rebuild whenever anything moves
+  // m; > 0 (and < skin): the skin is chosen afresh at each rebuild within [min_skin, skin]
+  // (geometry/verlet_skin.hpp), and `skin` is its largest value. 0 = always `skin`. Like
+  // `threads`, not part of a state file: whoever loads a state sets it.
+  double min_skin = 0.0;
   ContactLaw contact_law = ContactLaw::hertz_mindlin;
   WallConvention wall_convention = WallConvention::elastic_half_space;
   // OpenMP threads of this model's parallel loops, passed to each region (num_threads clause,
@@ -141,6 +145,7 @@ class Simulation {
 
  private:
   void rebuild_neighbors();
+  double skin_of_next_build() const;  // Settings::skin, or the adaptive choice
   bool sort_due(std::uint64_t step_index) const;
   void compute_pair_forces();
   void compute_wall_forces();
@@ -148,6 +153,10 @@ class Simulation {
   bool integrate();  // true when the neighbour list must be rebuilt
   bool integrate_in_deforming_cell();  // the same in a cell with a velocity gradient
   bool initialized_ = false;
+  // The age of the neighbour list, and whether motion used up its skin (the adaptive skin learns
+  // from those lists only).
+  std::uint64_t steps_since_build_ = 0;
+  bool list_expired_ = false;
 
   // Model changes (see initialize()). check_model() throws std::invalid_argument for a material
   // index out of range or a negative thread count; adopt_model_changes() checks, rebuilds stale

@@ -20,31 +20,42 @@ struct RunSettings {
   double progress_seconds = 2.0;            // wall-clock seconds between progress lines
   double inertial_number_limit = 1e-3;      // quasi-static warning threshold (MiDi 2004)
   int threads = 0;                          // 0 = OpenMP default
-  // Verlet skin / smallest diameter ([simulation] verlet_skin_factor; LAMMPS `neighbor`). Unset:
-  // a preparation uses kDefaultSkinFactor and a test keeps the skin its start state holds.
+  // Verlet skin / smallest diameter ([simulation] verlet_skin_factor; LAMMPS `neighbor`): a
+  // fixed skin. Unset: the engine chooses it at each rebuild within kSkinFactorRange.
   std::optional<double> skin_factor;
 };
 
-// The preparations' Verlet skin, as a fraction of the smallest diameter: 0.02, 3 um at the quick
-// job's 0.15 mm (LAMMPS granular examples use a skin of 0.1-0.3 d, the benchmark here ~1 % of
-// the mean diameter). Measured against 0.1 in docs/performance.md ("Round four"): 11-15 %
-// faster on a 3,000-sphere stage, 5 % at full size, the same series to the last bit.
-inline constexpr double kDefaultSkinFactor = 0.02;
+// The range of the adaptive skin, as fractions of the smallest diameter (geometry/verlet_skin.hpp).
+// The top is LAMMPS's granular examples' 0.1 d, which a compaction needs (its grains move fast:
+// a list lives 5 steps at 0.02 d_min, 27 at 0.1); the shearing stages settle near 0.02
+// (docs/performance.md "Round five").
+struct SkinFactorRange { double min, max; };
+inline constexpr SkinFactorRange kSkinFactorRange{0.01, 0.1};
 
 // The skin of `factor` for a model whose smallest sphere has diameter d_min, m.
 inline double verlet_skin(double factor, double d_min) { return factor * d_min; }
 
+// The largest skin a run's model can have, m.
+inline double largest_verlet_skin(const RunSettings& run, double d_min) {
+  return verlet_skin(run.skin_factor.value_or(kSkinFactorRange.max), d_min);
+}
+
+// Sets the run's skin on `settings`: fixed at verlet_skin_factor, or the adaptive range.
+inline void set_verlet_skin(Settings& settings, const RunSettings& run, double d_min) {
+  settings.skin = largest_verlet_skin(run, d_min);
+  settings.min_skin = run.skin_factor ? 0.0 : verlet_skin(kSkinFactorRange.min, d_min);
+}
+
 // The run's settings on a model read from a state (a start state, a checkpoint, a preparation
-// checkpoint), which holds neither: the thread count, and the skin of verlet_skin_factor when
-// the protocol sets it (the list then rebuilt; without the key the state keeps its own skin).
+// checkpoint), which holds neither: the thread count and the skin. A list built with a skin
+// outside the run's is rebuilt.
 inline void apply_run_settings(Simulation& sim, const RunSettings& run) {
   sim.settings.threads = run.threads;
-  if (!run.skin_factor || sim.particles.size() == 0) return;
+  if (sim.particles.size() == 0) return;
   const double d_min = 2 * *std::min_element(sim.particles.radius.begin(), sim.particles.radius.end());
-  const double skin = verlet_skin(*run.skin_factor, d_min);
-  if (skin == sim.settings.skin) return;
-  sim.settings.skin = skin;
-  sim.invalidate_neighbors();
+  set_verlet_skin(sim.settings, run, d_min);
+  const double lo = sim.settings.min_skin > 0 ? sim.settings.min_skin : sim.settings.skin;
+  if (sim.neighbors.skin < lo || sim.neighbors.skin > sim.settings.skin) sim.invalidate_neighbors();
 }
 
 }  // namespace grainlab

@@ -2,8 +2,10 @@
 // trajectories are bit-identical with skin 0 (rebuild every step) and the default skin.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
+#include "geometry/verlet_skin.hpp"
 #include "support/models.hpp"
 
 using namespace grainlab;
@@ -78,4 +80,43 @@ TEST(NeighborSkin, ZeroSkinAndDefaultSkinAreBitIdentical) {
     EXPECT_EQ(every_step.walls[w].force, with_skin.walls[w].force);
     EXPECT_GT(with_skin.walls[w].contact_count, 0u);
   }
+}
+
+// The adaptive skin (geometry/verlet_skin.hpp): s* = sqrt(B/a d_min w), w = s_prev / n_prev.
+TEST(NeighborSkin, AdaptiveSkinBalancesBuildsAgainstListedPairs) {
+  const double d_min = 80e-6, lo = 0.005 * d_min, hi = 0.1 * d_min;
+  // 1.2 um lasting 200 steps: w = 6e-9 m/step, s* = sqrt(3 * 80e-6 * 6e-9) = 1.2 um (steady).
+  EXPECT_NEAR(next_verlet_skin(1.2e-6, 200, d_min, lo, hi), 1.2e-6, 1e-12);
+  // A list 4x shorter-lived doubles the skin; 4x longer-lived halves it (square root).
+  EXPECT_NEAR(next_verlet_skin(1.2e-6, 50, d_min, lo, hi), 2.4e-6, 1e-12);
+  EXPECT_NEAR(next_verlet_skin(1.2e-6, 800, d_min, lo, hi), 0.6e-6, 1e-12);
+  EXPECT_EQ(next_verlet_skin(1.2e-6, 1, d_min, lo, hi), hi);        // fast motion: the largest
+  EXPECT_EQ(next_verlet_skin(1.2e-6, 1000000, d_min, lo, hi), lo);  // at rest: the smallest
+  EXPECT_EQ(next_verlet_skin(1.2e-6, 0, d_min, lo, hi), hi);
+}
+
+TEST(NeighborSkin, AdaptiveSkinChangesTheSkinAndNotTheResult) {
+  const double r0 = 0.2e-3;
+  Simulation every_step = falling_assembly(0.0);
+  Simulation adaptive = falling_assembly(0.4 * r0);
+  adaptive.settings.min_skin = 0.002 * r0;
+  double smallest = adaptive.settings.skin, largest = 0.0;
+  for (int s = 0; s < 10000; ++s) {
+    every_step.advance();
+    adaptive.advance();
+    smallest = std::min(smallest, adaptive.neighbors.skin);
+    largest = std::max(largest, adaptive.neighbors.skin);
+  }
+  std::printf("  adaptive skin between %.3g and %.3g um over 10,000 steps (range %.3g-%.3g um), %llu builds\n",
+              smallest * 1e6, largest * 1e6, adaptive.settings.min_skin * 1e6, adaptive.settings.skin * 1e6,
+              static_cast<unsigned long long>(adaptive.neighbors.build_count));
+  EXPECT_GE(smallest, adaptive.settings.min_skin);
+  EXPECT_LE(largest, adaptive.settings.skin);
+  EXPECT_LT(smallest, 0.5 * largest);  // it did adapt as the assembly came to rest
+  for (std::size_t i = 0; i < adaptive.particles.size(); ++i) {
+    ASSERT_EQ(every_step.particles.position[i], adaptive.particles.position[i]) << "particle " << i;
+    ASSERT_EQ(every_step.particles.velocity[i], adaptive.particles.velocity[i]) << "particle " << i;
+    ASSERT_EQ(every_step.particles.angular_velocity[i], adaptive.particles.angular_velocity[i]) << "particle " << i;
+  }
+  for (std::size_t w = 0; w < adaptive.walls.size(); ++w) EXPECT_EQ(every_step.walls[w].force, adaptive.walls[w].force);
 }

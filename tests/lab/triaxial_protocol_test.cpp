@@ -131,26 +131,32 @@ TEST_F(TriaxialLab, IsotropicConsolidationHoldsTargetAndContactStressMatchesWall
 }
 
 TEST_F(TriaxialLab, VerletSkinFactorSetsTheSkinOfATestFromAState) {
-  // The preparation's skin: 0.02 of the smallest diameter (the default factor).
+  // Without the key the skin adapts between 0.01 and 0.1 of the smallest diameter
+  // (lab/run_settings.hpp); the state holds the largest.
   const auto& radius = prepared_->sim().particles.radius;
   const double d_min = 2 * *std::min_element(radius.begin(), radius.end());
-  EXPECT_DOUBLE_EQ(prepared_->sim().settings.skin, 0.02 * d_min);
-  // A test from that state keeps it without the key and takes the factor with it; the list is
+  EXPECT_DOUBLE_EQ(prepared_->sim().settings.skin, 0.1 * d_min);
+  EXPECT_DOUBLE_EQ(prepared_->sim().settings.min_skin, 0.01 * d_min);
+  // A test from that state adapts too without the key, and takes a fixed skin with it; the list is
   // then rebuilt at once (the next step builds it again from the new skin).
   const std::string stage = "[[stages]]\nname = \"hold\"\ntype = \"isotropic\"\np_kPa = 200.0\n[stages.stop]\nmax_steps = 10\n";
   TriaxialTest same = branch("skin-same", stage);
   same.load_start_state(*consolidated_);
-  EXPECT_DOUBLE_EQ(same.sim().settings.skin, 0.02 * d_min);
-  TriaxialTest smaller = branch("skin-smaller", "[simulation]\nverlet_skin_factor = 0.01\n" + stage);
-  smaller.load_start_state(*consolidated_);
-  EXPECT_DOUBLE_EQ(smaller.sim().settings.skin, 0.01 * d_min);
-  const std::uint64_t builds = smaller.sim().neighbors.build_count;
-  smaller.sim().advance();
-  EXPECT_EQ(smaller.sim().neighbors.build_count, builds + 1);
-  // Fewer pairs within the smaller skin, the same touching ones.
+  EXPECT_DOUBLE_EQ(same.sim().settings.skin, 0.1 * d_min);
+  EXPECT_DOUBLE_EQ(same.sim().settings.min_skin, 0.01 * d_min);
+  TriaxialTest larger = branch("skin-larger", "[simulation]\nverlet_skin_factor = 0.2\n" + stage);
+  larger.load_start_state(*consolidated_);
+  EXPECT_DOUBLE_EQ(larger.sim().settings.skin, 0.2 * d_min);
+  EXPECT_EQ(larger.sim().settings.min_skin, 0.0);
+  const std::uint64_t builds = larger.sim().neighbors.build_count;
+  larger.sim().advance();
+  EXPECT_EQ(larger.sim().neighbors.build_count, builds + 1);
+  EXPECT_DOUBLE_EQ(larger.sim().neighbors.skin, 0.2 * d_min);
+  // More pairs within the larger skin, the same touching ones.
   same.sim().advance();
-  EXPECT_LT(smaller.sim().neighbors.pair_count(), same.sim().neighbors.pair_count());
-  EXPECT_EQ(smaller.sim().contact_count(), same.sim().contact_count());
+  EXPECT_LE(same.sim().neighbors.skin, 0.1 * d_min);
+  EXPECT_GT(larger.sim().neighbors.pair_count(), same.sim().neighbors.pair_count());
+  EXPECT_EQ(larger.sim().contact_count(), same.sim().contact_count());
 }
 
 TEST_F(TriaxialLab, DrainedCompressionHoldsConfiningStressAndReachesQ) {

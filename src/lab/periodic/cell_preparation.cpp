@@ -73,7 +73,7 @@ nlohmann::json CellPreparation::run() {
   lab.density_scaling = spec_.density_scaling;
   const double void_ratio_for_size = s.target_void_ratio.value_or(0.6);
   const double edge_final = std::cbrt(plan.solid_volume * (1 + void_ratio_for_size));
-  const double skin = verlet_skin(spec_.run.skin_factor.value_or(kDefaultSkinFactor), plan.d_min);
+  const double skin = largest_verlet_skin(spec_.run, plan.d_min);
   // Minimum image needs every cutoff below half the edge (geometry/neighbor_list.hpp), with a
   // margin for the compaction's overshoot.
   if (edge_final < 2.5 * (plan.d_max + skin))
@@ -100,7 +100,7 @@ nlohmann::json CellPreparation::run() {
   }
   sim.settings.time_step = plan.time_step;
   sim.settings.local_damping = spec_.local_damping;
-  sim.settings.skin = skin;
+  set_verlet_skin(sim.settings, spec_.run, plan.d_min);
   sim.settings.threads = spec_.run.threads;
   sim.initialize();
   const Simulation gas = sim;

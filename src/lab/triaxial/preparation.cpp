@@ -117,7 +117,7 @@ nlohmann::json SpecimenPreparation::run() {
     }
     sim.settings.time_step = plan.time_step;
     sim.settings.local_damping = spec_.local_damping;
-    sim.settings.skin = verlet_skin(spec_.run.skin_factor.value_or(kDefaultSkinFactor), d_min);
+    set_verlet_skin(sim.settings, spec_.run, d_min);
     sim.settings.threads = spec_.run.threads;
     sim.initialize();
 

@@ -194,7 +194,7 @@ ProtocolSpec load_protocol(const std::string& file) {
     p.run.threads = static_cast<int>(t->integer_in("threads", 0, 0, kMaxThreads));
     p.run.inertial_number_limit = t->number("inertial_number_limit", 1e-3);
     if (t->has("verlet_skin_factor")) {
-      p.run.skin_factor = t->number("verlet_skin_factor", kDefaultSkinFactor);
+      p.run.skin_factor = t->number("verlet_skin_factor", kSkinFactorRange.max);
       t->require_range("verlet_skin_factor", *p.run.skin_factor, 0.0, 1.0, true, false);
     }
     t->require_positive("inertial_number_limit", p.run.inertial_number_limit);
