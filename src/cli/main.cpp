@@ -290,6 +290,9 @@ int main(int argc, char** argv) {
   std::string resume_dir;
   auto* resume_cmd = app.add_subcommand("resume", "continue an interrupted protocol run from its newest valid checkpoint");
   resume_cmd->add_option("directory", resume_dir, "run directory")->required();
+  int resume_threads = 0;
+  resume_cmd->add_option("--threads", resume_threads, "threads from here on (default: the protocol's; results do not depend on it)")
+      ->check(CLI::Range(1, 4096));
   std::string study_file, study_dir;
   StudyRunOptions study_options;
   long long study_particles = 0;
@@ -375,7 +378,7 @@ int main(int argc, char** argv) {
       return resume_study(resume_dir, options);
     }
     if (resume_cmd->parsed()) {
-      const int code = TriaxialTest::resume(resume_dir);
+      const int code = TriaxialTest::resume(resume_dir, false, resume_threads);
       fmt::print("done: outputs in {}\n", resume_dir);
       return code;
     }

@@ -140,6 +140,9 @@ TEST(Study, RunsJobsSideBySideAndTheReportHoldsTheJobsNumbers) {
   const std::string extended = kStudy + "\n[[tests]]\nname = \"loose-q40\"\nspecimen = \"loose\"\nq_kPa = 40.0\n";
   const std::string extended_file = dir() + "/extended-study.toml";
   std::ofstream(extended_file) << extended;
+  int sessions_before = 0;  // a job regrown in the tail (below) has two
+  const nlohmann::json before = load(d + "/study.json");
+  for (const auto& j : before["jobs"]) sessions_before += j["sessions"].get<int>();
   ASSERT_EQ(shell(kReportScript + kBinary + " study " + extended_file + " -o " + d + " --resume > " + log + " 2>&1"), 0)
       << grainlab::test::read_file(log);
   EXPECT_EQ(grainlab::test::read_file(d + "/study.toml"), extended);
@@ -150,7 +153,7 @@ TEST(Study, RunsJobsSideBySideAndTheReportHoldsTheJobsNumbers) {
     if (j["name"] != "loose-q40") sessions_of_old_jobs += j["sessions"].get<int>();
   }
   EXPECT_EQ(after["jobs"].size(), 6u);
-  EXPECT_EQ(sessions_of_old_jobs, 5);  // none of the five finished jobs ran again
+  EXPECT_EQ(sessions_of_old_jobs, sessions_before);  // none of the five finished jobs ran again
 }
 
 TEST(Study, InterruptedAndResumedGivesTheSameReport) {
@@ -180,4 +183,48 @@ TEST(Study, InterruptedAndResumedGivesTheSameReport) {
   EXPECT_EQ(a["instability_lines"], b["instability_lines"]);
   for (const char* name : {"dense", "loose"})
     EXPECT_EQ(a["specimens"][name]["void_ratio_interior"], b["specimens"][name]["void_ratio_interior"]);
+}
+
+TEST(Study, TheLastTestGoesOnWithTheIdleThreadsAndTheSameResults) {
+  // -j 2: once nothing is left to start, the last running test is stopped at a checkpoint and
+  // resumed with both threads (lab/study/study_runner.cpp). -j 1 never has an idle thread. Every
+  // job's series is the same to the last byte.
+  // One specimen and one test whose CSD stage runs 80,000 steps (a slow p' ramp): seconds, so
+  // that the test is still running when the signal comes.
+  std::string csd = grainlab::test::read_file(kSupport + "tiny-study-csd.toml");
+  csd.replace(csd.find("mean_stress_rate_kPa_s = 40000.0"), 32, "mean_stress_rate_kPa_s = 2000.00");
+  csd.replace(csd.find("max_steps = 20000"), 17, "max_steps = 80000");
+  const std::string study = dir() + "/regrow-study.toml";
+  std::ofstream(study) << "[study]\ntitle = \"tiny tail\"\n" + grainlab::test::read_file(kSupport + "tiny-study-protocol.toml") +
+                              csd + "\n[[tests]]\nname = \"dense-q60\"\nspecimen = \"dense\"\nq_kPa = 60.0\n";
+  auto study_file = [&] { return study; };
+  const std::string two = dir() + "/regrow-two", one = dir() + "/regrow-one";
+  std::filesystem::remove_all(two);
+  std::filesystem::remove_all(one);
+  const std::string log = dir() + "/regrow.log";
+  ASSERT_EQ(shell(kBinary + " study " + study_file() + " -o " + one + " -j 1 --threads-per-job 1 > " + log + " 2>&1"), 0)
+      << grainlab::test::read_file(log);
+  EXPECT_EQ(grainlab::test::read_file(log).find("goes on with"), std::string::npos);
+  ASSERT_EQ(shell(kBinary + " study " + study_file() + " -o " + two + " -j 2 --threads-per-job 1 > " + log + " 2>&1"), 0)
+      << grainlab::test::read_file(log);
+  const std::string text = grainlab::test::read_file(log);
+  const std::size_t at = text.find("study: ", text.find("goes on with") == std::string::npos ? 0 : text.find("goes on with") - 40);
+  std::printf("  %s\n", text.substr(at, text.find('\n', at) - at).c_str());
+  EXPECT_NE(text.find("goes on with 2 threads"), std::string::npos) << text;
+  EXPECT_NE(text.find("resumed, 2 threads"), std::string::npos) << text;
+  int regrown = 0;
+  const nlohmann::json state = load(two + "/study.json");
+  for (const auto& j : state["jobs"]) {
+    EXPECT_EQ(j["status"], "done") << j.dump();
+    if (j["sessions"] == 2) {
+      ++regrown;
+      const std::string job_log = grainlab::test::read_file(two + "/logs/" + j["name"].get<std::string>() + ".log");
+      EXPECT_NE(job_log.find("(test, 2 threads)"), std::string::npos) << job_log;
+    }
+  }
+  EXPECT_EQ(regrown, 1);
+  for (const char* job : {"prepare-dense", "prepare-loose", "dense-q60"})
+    EXPECT_EQ(grainlab::test::read_file(two + "/runs/" + job + "/series.csv"),
+              grainlab::test::read_file(one + "/runs/" + job + "/series.csv"))
+        << job;
 }

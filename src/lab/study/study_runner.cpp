@@ -59,7 +59,13 @@ class StudyRun {
   int run();
 
  private:
-  struct Running { pid_t pid; std::size_t job; Clock::time_point start; };
+  struct Running {
+    pid_t pid;
+    std::size_t job;
+    Clock::time_point start;
+    int threads;
+    bool regrowing = false;  // stopped at a checkpoint to go on with more threads
+  };
   int index_of(const std::string& name) const {
     for (std::size_t k = 0; k < spec_.jobs.size(); ++k)
       if (spec_.jobs[k].name == name) return static_cast<int>(k);
@@ -67,8 +73,10 @@ class StudyRun {
   }
   std::string run_dir(std::size_t k) const { return dir_ + "/runs/" + spec_.jobs[k].name; }
   std::string log_path(std::size_t k) const { return dir_ + "/logs/" + spec_.jobs[k].name + ".log"; }
-  void start(std::size_t k);
+  void start(std::size_t k, int threads = 0);
   void finished(const Running& r, int code);
+  void regrow_in_the_tail();
+  int free_threads() const;
   void save() const;
   void print_status() const;
   int write_report() const;
@@ -80,21 +88,28 @@ class StudyRun {
   std::string self_;
   std::vector<JobState> states_;
   std::vector<Running> running_;
+  std::vector<bool> regrown_ = std::vector<bool>(spec_.jobs.size(), false);
   Clock::time_point start_ = Clock::now();
   double previous_wall_ = 0.0;
 };
 
-void StudyRun::start(std::size_t k) {
+// `threads` > 0: a job resumed from its checkpoint with that many threads (the tail, below).
+void StudyRun::start(std::size_t k, int threads) {
   const StudyJob& job = spec_.jobs[k];
-  const std::vector<std::string> args = study_job_command(dir_, job, self_);
+  std::vector<std::string> args = study_job_command(dir_, job, self_);
+  if (threads > 0 && args[1] == "resume") args.insert(args.end(), {"--threads", std::to_string(threads)});
+  else threads = options_.study.threads_per_job;
+  const std::string more_threads = threads != options_.study.threads_per_job ? fmt::format(", {} threads", threads) : "";
   {
     std::ofstream log(log_path(k), std::ios::app);
-    log << fmt::format("=== grainlab study: {} {} ({})\n", args[1], job.name, job_kind_name(job.kind));
+    log << fmt::format("=== grainlab study: {} {} ({}{})\n", args[1], job.name, job_kind_name(job.kind), more_threads);
   }
-  running_.push_back({spawn_logged(args, log_path(k)), k, Clock::now()});
+  running_.push_back({spawn_logged(args, log_path(k)), k, Clock::now(), threads});
   states_[k].status = "running";
   ++states_[k].sessions;
-  if (!options_.quiet) fmt::print("study: started {} ({}{})\n", job.name, job_kind_name(job.kind), args[1] == "resume" ? ", resumed" : "");
+  if (!options_.quiet)
+    fmt::print("study: started {} ({}{}{})\n", job.name, job_kind_name(job.kind), args[1] == "resume" ? ", resumed" : "",
+               more_threads);
   std::fflush(stdout);
 }
 
@@ -114,6 +129,36 @@ void StudyRun::finished(const Running& r, int code) {
   if (s.status == "failed")
     for (std::size_t k = 0; k < spec_.jobs.size(); ++k)
       if (spec_.jobs[k].depends_on == static_cast<int>(r.job)) states_[k].status = "blocked";
+}
+
+int StudyRun::free_threads() const {
+  int busy = 0;
+  for (const Running& r : running_) busy += r.threads;
+  return std::max(1, options_.study.jobs) * options_.study.threads_per_job - busy;
+}
+
+// The tail of a study: nothing left to start, and cores idle. A running test that has written a
+// checkpoint is stopped there (SIGTERM) and resumed at once with the idle threads as well; its
+// results do not depend on the thread count or on the resume (tests/lab/resume_test.cpp). Once
+// per job; preparations are left alone (they would restart their current compaction trial).
+void StudyRun::regrow_in_the_tail() {
+  for (const JobState& s : states_)
+    if (s.status == "pending") return;
+  if (free_threads() < 1) return;
+  for (Running& r : running_) {
+    if (r.regrowing || regrown_[r.job] || spec_.jobs[r.job].kind != StudyJob::Kind::test) continue;
+    std::error_code ec;
+    const std::string checkpoints = run_dir(r.job) + "/checkpoints";
+    if (!fs::is_directory(checkpoints, ec) || fs::is_empty(checkpoints, ec)) continue;
+    r.regrowing = true;
+    regrown_[r.job] = true;
+    if (!options_.quiet)
+      fmt::print("study: {} goes on with {} threads (nothing left to start): stopping it at a checkpoint\n",
+                 spec_.jobs[r.job].name, r.threads + free_threads());
+    std::fflush(stdout);
+    ::kill(r.pid, SIGTERM);
+    return;
+  }
 }
 
 void StudyRun::save() const {
@@ -187,8 +232,15 @@ int StudyRun::run() {
       int status = 0;
       const pid_t pid = waitpid(running_[r].pid, &status, WNOHANG);
       if (pid == running_[r].pid) {
-        finished(running_[r], WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status));
+        const Running done = running_[r];
+        const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
         running_.erase(running_.begin() + static_cast<long>(r));
+        if (done.regrowing && code == 3) {  // stopped at its checkpoint: on with the idle threads too
+          states_[done.job].wall_seconds += seconds_since(done.start);
+          start(done.job, free_threads());
+        } else {
+          finished(done, code);
+        }
         save();
       } else {
         ++r;
@@ -202,6 +254,7 @@ int StudyRun::run() {
       start(k);
       save();
     }
+    regrow_in_the_tail();
     for (std::size_t k = 0; k < spec_.jobs.size(); ++k) waiting = waiting || states_[k].status == "pending";
     if (running_.empty() && !waiting) break;
     if (running_.empty() && waiting) {

@@ -130,7 +130,7 @@ int TriaxialTest::prepare_and_run(Clock::time_point start, bool resume_preparati
   return runner_->run_stages(spec_->stages, spec_->stage_control(), 0, nullptr, start);
 }
 
-int TriaxialTest::resume(const std::string& directory, bool quiet) {
+int TriaxialTest::resume(const std::string& directory, bool quiet, int threads) {
   const auto start = Clock::now();
   const std::string protocol = directory + "/protocol.toml";
   std::error_code ec;
@@ -139,7 +139,9 @@ int TriaxialTest::resume(const std::string& directory, bool quiet) {
   if (!std::filesystem::exists(protocol))
     throw ConfigError(fmt::format("{}: no protocol.toml — not a grainlab protocol run directory", directory));
   RunDirectoryLock lock(directory);  // before anything is read or written
-  TriaxialTest test(load_protocol(protocol), directory);
+  ProtocolSpec spec = load_protocol(protocol);
+  if (threads > 0) spec.run.threads = threads;
+  TriaxialTest test(std::move(spec), directory);
   test.quiet = quiet;
   StageRunner& runner = *test.runner_;
   runner.quiet = quiet;

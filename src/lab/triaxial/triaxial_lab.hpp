@@ -31,8 +31,9 @@ class TriaxialTest {
   int run();
   // Continue the run in `directory` from its newest valid checkpoint of this run (older ones if
   // the newest is unreadable or another run's); outputs after the checkpoint are rewritten. The
-  // directory is locked for the call; an edited protocol.toml is refused.
-  static int resume(const std::string& directory, bool quiet = false);
+  // directory is locked for the call; an edited protocol.toml is refused. `threads` > 0: the run
+  // goes on with that many threads instead of the protocol's (results do not depend on it).
+  static int resume(const std::string& directory, bool quiet = false, int threads = 0);
 
   void load_start_state(const std::string& path);
   // One stage on the model as it is (no series: recording starts with run()).
