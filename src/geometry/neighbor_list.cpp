@@ -92,14 +92,22 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
     const std::size_t chunks = (n + kChunk - 1) / kChunk;
     std::vector<std::vector<std::uint32_t>> chunk_partner(chunks);
     std::vector<std::uint32_t> row_length(n, 0);
-    auto find_rows = [&](std::size_t chunk) {
+    // The search reads through raw pointers held by value: through the captured vectors the
+    // compiler reloads every pointer after each push_back (it cannot rule out aliasing).
+    const Vec3* const x_of = position.data();
+    const double* const r_of = radius.data();
+    const std::uint32_t* const members = cell_particles.data();
+    const std::uint32_t* const first_member = cell_start.data();
+    const PeriodicBox* const cell_box = box ? &*box : nullptr;
+    const double skin_of_list = skin_distance;
+    auto find_rows = [&, x_of, r_of, members, first_member, cell_box, skin_of_list](std::size_t chunk) {
       std::vector<std::uint32_t> row;
       std::vector<std::size_t> near_cells;
       near_cells.reserve(27);
       std::vector<std::uint32_t>& out = chunk_partner[chunk];
       for (std::size_t i = chunk * kChunk; i < std::min(n, (chunk + 1) * kChunk); ++i) {
         row.clear();
-        const Vec3& xi = position[i];
+        const Vec3 xi = x_of[i];
         const int ci[3] = {cell_coord(xi, 0), cell_coord(xi, 1), cell_coord(xi, 2)};
         near_cells.clear();
         for (int dz = -1; dz <= 1; ++dz) {
@@ -120,13 +128,21 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
           std::sort(near_cells.begin(), near_cells.end());
           near_cells.erase(std::unique(near_cells.begin(), near_cells.end()), near_cells.end());
         }
+        const double r_i = r_of[i];
         for (const std::size_t c : near_cells) {
-          for (std::uint32_t s = cell_start[c]; s < cell_start[c + 1]; ++s) {
-            const std::uint32_t j = cell_particles[s];
-            if (j <= i) continue;
-            const double cutoff = radius[i] + radius[j] + skin;
-            const Vec3 d = box ? box->minimum_image(position[j] - xi) : position[j] - xi;
-            if (norm2(d) < cutoff * cutoff) row.push_back(j);
+          // A cell's members are in ascending index: the partners j > i start past upper_bound.
+          const std::uint32_t* const end = members + first_member[c + 1];
+          const std::uint32_t* s = std::upper_bound(members + first_member[c], end, static_cast<std::uint32_t>(i));
+          if (cell_box) {
+            for (; s < end; ++s) {
+              const double cutoff = r_i + r_of[*s] + skin_of_list;
+              if (norm2(cell_box->minimum_image(x_of[*s] - xi)) < cutoff * cutoff) row.push_back(*s);
+            }
+          } else {
+            for (; s < end; ++s) {
+              const double cutoff = r_i + r_of[*s] + skin_of_list;
+              if (norm2(x_of[*s] - xi) < cutoff * cutoff) row.push_back(*s);
+            }
           }
         }
         std::sort(row.begin(), row.end());

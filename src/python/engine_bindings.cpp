@@ -280,10 +280,14 @@ void bind_engine(py::module_& m) {
       .def_property_readonly("neighbor_builds", [](const Simulation& s) { return s.neighbors.build_count; },
                              "Verlet list builds so far (a build happens when a particle has moved skin/2)")
       .def_property_readonly("listed_pairs", [](const Simulation& s) { return s.neighbors.pair_count(); },
-                             "pairs in the Verlet list now (touching or within the skin)");
+                             "pairs in the Verlet list now (touching or within the skin)")
+      .def_property_readonly("list_skin", [](const Simulation& s) { return s.neighbors.skin; },
+                             "m, the skin the Verlet list now was built with");
   setting(sim, "time_step", &Settings::time_step, "s");
   setting(sim, "local_damping", &Settings::local_damping, "Cundall local damping alpha, [0, 1)");
-  setting(sim, "skin", &Settings::skin, "m, Verlet skin (0 = rebuild whenever anything moves)");
+  setting(sim, "skin", &Settings::skin, "m, Verlet skin (0 = rebuild whenever anything moves); with min_skin: the largest");
+  setting(sim, "min_skin", &Settings::min_skin,
+          "m; > 0 and < skin: the skin is chosen at each rebuild within [min_skin, skin] (0 = always skin)");
   setting(sim, "threads", &Settings::threads, "OpenMP threads of this model (0 = OpenMP default)");
   setting(sim, "parallel_min_particles", &Settings::parallel_min_particles,
           "below this many particles every loop runs on one thread, whatever `threads` says (0 = always threads)");

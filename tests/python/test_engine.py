@@ -136,6 +136,30 @@ def test_state_file_round_trip_continues_bit_identically(tmp_path):
     np.testing.assert_array_equal(a.forces, c.forces)
 
 
+def test_adaptive_skin_moves_the_skin_and_not_the_trajectory():
+    # Head-on impact with a fixed skin and with the skin chosen at each rebuild: the same bits.
+    # 20 um of skin lasts 2,000 steps at 1 m/s relative: s* = sqrt(3 d_min w) = 7.7 um after it.
+    fixed, adaptive = two_spheres(), two_spheres()
+    for s in (fixed, adaptive):
+        s.time_step = 1e-8
+        s.skin = 2e-5
+    adaptive.min_skin = 1e-7
+    fixed.initialize()
+    adaptive.initialize()
+    skins = set()
+    for _ in range(600):
+        fixed.advance(10)
+        adaptive.advance(10)
+        skins.add(adaptive.list_skin)
+    print(f"\n  adaptive skin: {len(skins)} values in [{min(skins):.3g}, {max(skins):.3g}] m, "
+          f"{adaptive.neighbor_builds} builds against {fixed.neighbor_builds} at a fixed 2e-5 m")
+    assert len(skins) > 1 and min(skins) >= 1e-7 and max(skins) <= 2e-5
+    assert adaptive.list_skin == pytest.approx(7.746e-6, rel=0.01)  # the steady balance
+    assert fixed.list_skin == 2e-5
+    np.testing.assert_array_equal(fixed.positions, adaptive.positions)
+    np.testing.assert_array_equal(fixed.velocities, adaptive.velocities)
+
+
 def test_scene_file_loads_initialised(tmp_path):
     scene = tmp_path / "scene.toml"
     scene.write_text(
