@@ -72,8 +72,7 @@ double Simulation::skin_of_next_build() const {
   if (!adaptive || neighbors.build_count == 0) return settings.skin;
   const double current = std::clamp(neighbors.skin, settings.min_skin, settings.skin);
   if (!list_expired_ || steps_since_build_ == 0 || particles.size() == 0) return current;
-  const double d_min = 2.0 * *std::min_element(particles.radius.begin(), particles.radius.end());
-  return next_verlet_skin(current, steps_since_build_, d_min, settings.min_skin, settings.skin);
+  return next_verlet_skin(current, steps_since_build_, 2.0 * neighbors.min_radius, settings.min_skin, settings.skin);
 }
 
 void Simulation::rebuild_neighbors() {

@@ -215,7 +215,11 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
   position_at_build = position;
   cell_length_at_build = box ? box->length() : Vec3{};
   max_cutoff = skin;
-  for (const double r : radius) max_cutoff = std::max(max_cutoff, 2.0 * r + skin);
+  min_radius = radius.empty() ? 0.0 : radius[0];
+  for (const double r : radius) {
+    max_cutoff = std::max(max_cutoff, 2.0 * r + skin);
+    min_radius = std::min(min_radius, r);
+  }
   ++build_count;
 }
 

@@ -52,6 +52,8 @@ struct NeighborList {
   // last build and the largest cutoff then, 2 R_max + skin.
   Vec3 cell_length_at_build{0, 0, 0};
   double max_cutoff = 0.0;
+  // The smallest radius at the last build, m (the adaptive skin's scale, geometry/verlet_skin.hpp).
+  double min_radius = 0.0;
 
   std::size_t pair_count() const { return partner.size(); }
   std::size_t block_count() const { return block_first_cross.empty() ? 0 : block_first_cross.size() - 1; }

@@ -9,8 +9,9 @@
 // (s_prev / n_prev, ballistic motion), B / a is a property of the code, in d_min x steps.
 //
 // LAMMPS and LIGGGHTS keep a fixed `neighbor` skin; GROMACS's mdrun lengthens its list lifetime
-// (nstlist) at start-up for speed and sizes its buffer to match. The contact forces do not depend on the skin (the pair list
-// is in canonical order, geometry/neighbor_list.hpp): only the time a step takes does.
+// (nstlist) at start-up for speed and sizes its buffer to match. The contact forces do not depend
+// on the skin (the pair list is in canonical order, geometry/neighbor_list.hpp): only the time a
+// step takes does.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>

@@ -197,15 +197,14 @@ TEST(Study, TheLastTestGoesOnWithTheIdleThreadsAndTheSameResults) {
   const std::string study = dir() + "/regrow-study.toml";
   std::ofstream(study) << "[study]\ntitle = \"tiny tail\"\n" + grainlab::test::read_file(kSupport + "tiny-study-protocol.toml") +
                               csd + "\n[[tests]]\nname = \"dense-q60\"\nspecimen = \"dense\"\nq_kPa = 60.0\n";
-  auto study_file = [&] { return study; };
   const std::string two = dir() + "/regrow-two", one = dir() + "/regrow-one";
   std::filesystem::remove_all(two);
   std::filesystem::remove_all(one);
   const std::string log = dir() + "/regrow.log";
-  ASSERT_EQ(shell(kBinary + " study " + study_file() + " -o " + one + " -j 1 --threads-per-job 1 > " + log + " 2>&1"), 0)
+  ASSERT_EQ(shell(kBinary + " study " + study + " -o " + one + " -j 1 --threads-per-job 1 > " + log + " 2>&1"), 0)
       << grainlab::test::read_file(log);
   EXPECT_EQ(grainlab::test::read_file(log).find("goes on with"), std::string::npos);
-  ASSERT_EQ(shell(kBinary + " study " + study_file() + " -o " + two + " -j 2 --threads-per-job 1 > " + log + " 2>&1"), 0)
+  ASSERT_EQ(shell(kBinary + " study " + study + " -o " + two + " -j 2 --threads-per-job 1 > " + log + " 2>&1"), 0)
       << grainlab::test::read_file(log);
   const std::string text = grainlab::test::read_file(log);
   const std::size_t at = text.find("study: ", text.find("goes on with") == std::string::npos ? 0 : text.find("goes on with") - 40);
