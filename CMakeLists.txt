@@ -84,6 +84,7 @@ add_library(grainlab_lab
   src/lab/triaxial/triaxial_wing.cpp
   src/lab/triaxial/preparation.cpp
   src/lab/triaxial/preparation_checkpoint.cpp
+  src/lab/triaxial/compaction_trial_cache.cpp
   src/lab/triaxial/specimen_plan.cpp
   src/lab/triaxial/triaxial_lab.cpp
   src/lab/periodic/cell_stress.cpp

@@ -82,11 +82,12 @@ bool is_protocol(const std::string& file) {
   return t.contains("specimen") || t.contains("start") || t.contains("stages");
 }
 
-int run_protocol(const std::string& file, const std::string& out_dir, bool overwrite) {
+int run_protocol(const std::string& file, const std::string& out_dir, bool overwrite, const std::string& trial_cache) {
   ProtocolSpec spec = load_protocol(file);
   fmt::print("grainlab {}: protocol {} — {} stages\n", GRAINLAB_VERSION, file, spec.stages.size());
   TriaxialTest test(std::move(spec), out_dir);
   test.overwrite = overwrite;
+  test.trial_cache = trial_cache;
   const int code = test.run();
   fmt::print("done: outputs in {}\n", out_dir);
   return code;
@@ -249,6 +250,11 @@ int main(int argc, char** argv) {
   bool overwrite = false;
   run->add_flag("--overwrite", overwrite,
                 "remove an earlier run's files from the output directory first (only files grainlab wrote)");
+  std::string trial_cache;
+  const char* trial_cache_help =
+      "compaction-trial cache directory, shared by preparations: a trial another preparation of the same cloud and "
+      "protocol (but its e0 search) already ran is taken from it, the same bit for bit (docs/runs.md)";
+  run->add_option("--trial-cache", trial_cache, trial_cache_help);
   auto* check = app.add_subcommand("check", "validate an input file without running it");
   check->add_option("input", file, "input TOML file")->required();
   BenchOptions bench_options;
@@ -293,6 +299,7 @@ int main(int argc, char** argv) {
   int resume_threads = 0;
   resume_cmd->add_option("--threads", resume_threads, "threads from here on (default: the protocol's; results do not depend on it)")
       ->check(CLI::Range(1, 4096));
+  resume_cmd->add_option("--trial-cache", trial_cache, trial_cache_help);
   std::string study_file, study_dir;
   StudyRunOptions study_options;
   long long study_particles = 0;
@@ -349,7 +356,7 @@ int main(int argc, char** argv) {
   try {
     if (run->parsed()) {
       scene_run = !is_protocol(file);
-      return scene_run ? run_scene(file, out_dir, overwrite) : run_protocol(file, out_dir, overwrite);
+      return scene_run ? run_scene(file, out_dir, overwrite) : run_protocol(file, out_dir, overwrite, trial_cache);
     }
     if (check->parsed()) return is_protocol(file) ? check_protocol(file) : check_scene(file);
     if (bench_cmd->parsed()) return bench(bench_options);
@@ -378,7 +385,7 @@ int main(int argc, char** argv) {
       return resume_study(resume_dir, options);
     }
     if (resume_cmd->parsed()) {
-      const int code = TriaxialTest::resume(resume_dir, false, resume_threads);
+      const int code = TriaxialTest::resume(resume_dir, false, resume_threads, trial_cache);
       fmt::print("done: outputs in {}\n", resume_dir);
       return code;
     }

@@ -93,7 +93,7 @@ void write_file_atomically(const std::string& path, const std::vector<char>& byt
 
 }  // namespace
 
-void save_state(const std::string& path, const Simulation& sim, const std::vector<char>& extra) {
+std::vector<char> state_bytes(const Simulation& sim, const std::vector<char>& extra) {
   BinaryWriter w;
   for (char c : kMagic) w.pod(c);
   w.pod(kStateFormatVersion);
@@ -154,9 +154,16 @@ void save_state(const std::string& path, const Simulation& sim, const std::vecto
     for (const SavedWallContact& s : wall_contacts[k]) write_wall_contact(w, s);
   }
   w.vec(extra);
-  const std::uint64_t checksum = fnv1a64(w.bytes().data(), w.bytes().size());
+  return w.bytes();
+}
+
+void save_state(const std::string& path, const Simulation& sim, const std::vector<char>& extra) {
+  std::vector<char> bytes = state_bytes(sim, extra);
+  const std::uint64_t checksum = fnv1a64(bytes.data(), bytes.size());
+  BinaryWriter w;
   w.pod(checksum);
-  write_file_atomically(path, w.bytes());
+  bytes.insert(bytes.end(), w.bytes().begin(), w.bytes().end());
+  write_file_atomically(path, bytes);
 }
 
 void load_state(const std::string& path, Simulation& sim, std::vector<char>& extra) {

@@ -15,6 +15,9 @@ namespace grainlab {
 // (docs/physics.md §13.1). Version 2 files are still read (a fixed cell).
 constexpr std::uint32_t kStateFormatVersion = 3;
 
+// What save_state writes, without its checksum: the model's complete state as bytes (equal
+// bytes, equal models; e.g. a key for work that depends only on the state).
+std::vector<char> state_bytes(const Simulation& sim, const std::vector<char>& extra);
 void save_state(const std::string& path, const Simulation& sim, const std::vector<char>& extra);
 // Rebuilds `sim` exactly as it was saved; throws std::runtime_error on a corrupt, truncated
 // or incompatible file, naming the path and the reason.

@@ -1,5 +1,6 @@
 """The study report's cost table (scripts/report_costs.py): steps of a preparation are its
-compaction trials', of a test its stages'; the rate is wall-clock over steps x particles."""
+compaction trials' (not those taken from the compaction-trial cache), of a test its stages'; the
+rate is wall-clock over steps x particles."""
 import json
 import os
 import sys
@@ -20,17 +21,20 @@ def _run_dir(tmp_path, name, manifest, summary):
 
 def test_steps_and_rate_of_a_preparation_and_a_test(tmp_path):
     prep = _run_dir(tmp_path, "prep", {"particles": 1000, "threads": 1},
-                    {"preparation": {"particles": 1000, "trials": [{"steps": 30000}, {"steps": 10000}]}})
+                    {"preparation": {"particles": 1000, "trials": [{"steps": 30000}, {"steps": 10000},
+                                                                   {"steps": 7000, "from_cache": True}]}})
     test = _run_dir(tmp_path, "test", {"particles": 1000, "threads": 2},
                     {"stages": [{"steps": 5000}, {"steps": 15000}]})
     jobs = [{"name": "prep", "kind": "preparation", "wall_seconds": 4.0},
             {"name": "test", "kind": "test", "wall_seconds": 3.0}]
     section, rows = report_costs.cost_section(jobs, {"prep": prep, "test": test}, 5.5)
     assert rows[0]["steps"] == 40000 and abs(rows[0]["us_per_particle_step"] - 0.1) < 1e-12
+    assert rows[0]["cached_trials"] == 1 and rows[1]["cached_trials"] == 0
     assert rows[1]["steps"] == 20000 and abs(rows[1]["us_per_particle_step"] - 0.15) < 1e-12
     assert rows[1]["threads"] == 2
     text = "\n".join(section)
-    assert "| prep | preparation | 1000 | 1 | 40000 | 4 | 0.100 |" in text
+    assert "| prep | preparation | 1000 | 1 | 40000 | 1 | 4 | 0.100 |" in text
+    assert "| test | test | 1000 | 2 | 20000 | – | 3 | 0.150 |" in text
     assert "Whole study: 6 s of wall-clock (7 s of job time)." in text  # 5.5 s rounds to 6
 
 

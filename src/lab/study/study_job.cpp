@@ -21,10 +21,19 @@ namespace fs = std::filesystem;
 
 std::vector<std::string> study_job_command(const std::string& study_dir, const StudyJob& job, const std::string& self) {
   const std::string run = study_dir + "/runs/" + job.name;
+  // The specimens share one compaction-trial cache (lab/triaxial/compaction_trial_cache.hpp).
+  std::vector<std::string> cache;
+  if (job.kind == StudyJob::Kind::preparation) cache = {"--trial-cache", study_dir + "/trials"};
+  std::vector<std::string> command;
   std::error_code ec;
-  if (fs::exists(run + "/checkpoints", ec) && !fs::is_empty(run + "/checkpoints", ec)) return {self, "resume", run};
-  fs::remove_all(run, ec);
-  return {self, "run", study_dir + "/jobs/" + job.name + ".toml", "-o", run};
+  if (fs::exists(run + "/checkpoints", ec) && !fs::is_empty(run + "/checkpoints", ec)) {
+    command = {self, "resume", run};
+  } else {
+    fs::remove_all(run, ec);
+    command = {self, "run", study_dir + "/jobs/" + job.name + ".toml", "-o", run};
+  }
+  command.insert(command.end(), cache.begin(), cache.end());
+  return command;
 }
 
 StudySpec load_started_study(const std::string& study_dir) {

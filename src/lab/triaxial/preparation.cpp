@@ -11,6 +11,7 @@
 #include "io/state_file.hpp"
 #include "io/toml_reader.hpp"
 #include "lab/checkpoint.hpp"
+#include "lab/triaxial/compaction_trial_cache.hpp"
 #include "lab/friction_search.hpp"
 #include "measure/anisotropy.hpp"
 #include "util/interrupt.hpp"
@@ -151,6 +152,11 @@ nlohmann::json SpecimenPreparation::run() {
   double best_error = INFINITY;
   std::size_t best_index = 0;
   const std::uint64_t random_state = random.state;
+  const CompactionTrialCache cache(trial_cache, runner_.protocol_text(), grown, [&] {
+    BinaryWriter lab_bytes;
+    wing_.write_lab_state(lab_bytes);
+    return lab_bytes.bytes();
+  }());
   auto trial = [&](double friction) {
     const std::size_t k = trials.size();
     PreparationTrial t{};
@@ -163,14 +169,18 @@ nlohmann::json SpecimenPreparation::run() {
                                              "asks for {}; run again with --overwrite",
                                              preparation_checkpoint_path(run_directory), k + 1, t.compaction_friction,
                                              friction));
+    } else if (const auto start = Clock::now(); const auto cached = cache.find(friction, result)) {
+      t = *cached;
+      t.wall_seconds = seconds_since(start);
     } else {
       compaction_trial(grown, friction, result, t);
+      cache.store(t, result);
     }
     trials.push_back(t);
     if (!quiet_)
       fmt::print("  compaction trial {}: friction {:.4f} -> e = {:.4f} (chamber), {:.4f} (interior), {} steps, {:.1f} s{}\n",
                  trials.size(), friction, t.void_ratio_chamber, t.void_ratio_interior, t.steps, t.wall_seconds,
-                 replayed ? " (from the checkpoint)" : "");
+                 replayed ? " (from the checkpoint)" : t.from_cache ? " (from the compaction-trial cache)" : "");
     const double error = s.target_void_ratio ? std::abs(e_of(t) - *s.target_void_ratio) : 0.0;
     const bool better = error < best_error;
     if (better) {
@@ -205,7 +215,8 @@ nlohmann::json SpecimenPreparation::run() {
                                              {"void_ratio_chamber", t.void_ratio_chamber},
                                              {"void_ratio_interior", t.void_ratio_interior},
                                              {"steps", t.steps},
-                                             {"wall_seconds", t.wall_seconds}});
+                                             {"wall_seconds", t.wall_seconds},
+                                             {"from_cache", t.from_cache}});
   report["compaction_friction"] = best_trial.compaction_friction;
   report["void_ratio_chamber"] = m.void_ratio_chamber;
   report["void_ratio_interior"] = m.void_ratio_interior;

@@ -42,7 +42,8 @@ void check_specimen_size(const ProtocolSpec& spec);
 struct PreparationTrial {
   double compaction_friction, void_ratio_chamber, void_ratio_interior;
   std::uint64_t steps;
-  double wall_seconds;
+  double wall_seconds;       // this run's (a trial from the cache: the time to load it)
+  bool from_cache = false;   // taken from the compaction-trial cache (compaction_trial_cache.hpp)
 };
 
 class SpecimenPreparation {
@@ -58,6 +59,8 @@ class SpecimenPreparation {
   // that never stopped. `checkpoint` is the last one written ("" before the first trial ends).
   std::string run_directory;
   bool resume = false;
+  // The compaction-trial cache's directory ("": none), shared with other preparations.
+  std::string trial_cache;
   std::string checkpoint;
 
  private:

@@ -38,8 +38,11 @@ void SpecimenPreparation::write_checkpoint(const Simulation& grown, std::uint64_
   checkpoint = preparation_checkpoint_path(run_directory);
   // The run id and the trials' wall-clock seconds in the run record (lab/checkpoint.hpp).
   nlohmann::json trial_seconds = nlohmann::json::array();
-  for (const PreparationTrial& t : trials) trial_seconds.push_back(t.wall_seconds);
-  write_run_record(checkpoint, {{"run_id", runner_.run_id()}, {"trial_wall_seconds", trial_seconds}});
+  nlohmann::json trial_from_cache = nlohmann::json::array();
+  for (const PreparationTrial& t : trials) trial_seconds.push_back(t.wall_seconds), trial_from_cache.push_back(t.from_cache);
+  write_run_record(checkpoint, {{"run_id", runner_.run_id()},
+                                {"trial_wall_seconds", trial_seconds},
+                                {"trial_from_cache", trial_from_cache}});
   save_state(checkpoint, grown, w.bytes());
   remove_preparation_checkpoints(run_directory, {checkpoint, preparation_trial_path(run_directory, best_index + 1)});
 }
@@ -80,6 +83,8 @@ bool SpecimenPreparation::load_checkpoint(Saved& saved) {
     t.void_ratio_interior = r.pod<double>(); t.steps = r.pod<std::uint64_t>();
     const nlohmann::json& seconds = record->value("trial_wall_seconds", nlohmann::json::array());
     t.wall_seconds = k < seconds.size() && seconds[k].is_number() ? seconds[k].get<double>() : 0.0;
+    const nlohmann::json& cached = record->value("trial_from_cache", nlohmann::json::array());
+    t.from_cache = k < cached.size() && cached[k].is_boolean() && cached[k].get<bool>();
     saved.trials.push_back(t);
   }
   saved.best_index = static_cast<std::size_t>(r.pod<std::uint64_t>());

@@ -104,6 +104,7 @@ int TriaxialTest::prepare_and_run(Clock::time_point start, bool resume_preparati
     SpecimenPreparation preparation(*spec_, *wing_, *runner_, quiet);
     preparation.run_directory = dir_;
     preparation.resume = resume_preparation;
+    preparation.trial_cache = trial_cache;
     try {
       runner_->set_preparation_report(preparation.run());
     } catch (const Interrupted& e) {
@@ -130,7 +131,7 @@ int TriaxialTest::prepare_and_run(Clock::time_point start, bool resume_preparati
   return runner_->run_stages(spec_->stages, spec_->stage_control(), 0, nullptr, start);
 }
 
-int TriaxialTest::resume(const std::string& directory, bool quiet, int threads) {
+int TriaxialTest::resume(const std::string& directory, bool quiet, int threads, const std::string& trial_cache) {
   const auto start = Clock::now();
   const std::string protocol = directory + "/protocol.toml";
   std::error_code ec;
@@ -143,6 +144,7 @@ int TriaxialTest::resume(const std::string& directory, bool quiet, int threads) 
   if (threads > 0) spec.run.threads = threads;
   TriaxialTest test(std::move(spec), directory);
   test.quiet = quiet;
+  test.trial_cache = trial_cache;
   StageRunner& runner = *test.runner_;
   runner.quiet = quiet;
   // The run id the checkpoints must carry (manifest.json), and the protocol they were taken with.

@@ -33,7 +33,8 @@ class TriaxialTest {
   // the newest is unreadable or another run's); outputs after the checkpoint are rewritten. The
   // directory is locked for the call; an edited protocol.toml is refused. `threads` > 0: the run
   // goes on with that many threads instead of the protocol's (results do not depend on it).
-  static int resume(const std::string& directory, bool quiet = false, int threads = 0);
+  // `trial_cache`: as the member below, for a preparation that goes on.
+  static int resume(const std::string& directory, bool quiet = false, int threads = 0, const std::string& trial_cache = "");
 
   void load_start_state(const std::string& path);
   // One stage on the model as it is (no series: recording starts with run()).
@@ -59,6 +60,9 @@ class TriaxialTest {
   const std::vector<StageResult>& stage_results() const { return runner_->stage_results(); }
   bool quiet = false;      // no progress lines (tests)
   bool overwrite = false;  // run(): remove an earlier run's files from the output directory first
+  // The compaction-trial cache's directory (lab/triaxial/compaction_trial_cache.hpp), "": none.
+  // Cylinder preparations only; the results are the same with it or without.
+  std::string trial_cache;
 
  private:
   std::unique_ptr<ProtocolSpec> spec_;  // stable address: the wing refers to it
