@@ -2,26 +2,21 @@
 // cloud and protocol already ran, and prepares exactly the specimen it prepares without it.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "support/files.hpp"
+#include "support/process.hpp"
+#include "support/tiny_runs.hpp"
 #include "support/tiny_specimen.hpp"
 
 namespace {
 
+using grainlab::test::kGrainlab;
+using grainlab::test::shell;
 std::string dir() { return grainlab::test::temp_folder("grainlab-trial-cache-tests"); }
 std::string read(const std::string& path) { return grainlab::test::read_file(path); }
-
-int shell(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-const std::string kBinary = GRAINLAB_BINARY;
 
 // The tiny specimen searching for a chamber e0 within 0.01.
 std::string search(double e0) {
@@ -53,7 +48,7 @@ TEST(CompactionTrialCache, ASecondSpecimenTakesTheSharedTrialsAndEndsBitIdentica
   std::ofstream(d + "/c.toml") << other_stress;
   const std::string cache = " --trial-cache " + d + "/cache";
   auto run = [&](const std::string& name, const std::string& options) {
-    return shell(kBinary + " run " + d + "/" + name + ".toml -o " + d + "/" + name + options + " > " + d + "/" + name +
+    return shell(kGrainlab + " run " + d + "/" + name + ".toml -o " + d + "/" + name + options + " > " + d + "/" + name +
                  ".log 2>&1");
   };
   ASSERT_EQ(run("a", cache), 0) << read(d + "/a.log");
