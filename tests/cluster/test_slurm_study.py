@@ -4,7 +4,7 @@ with a one-minute time limit; the slow test is signalled before its limit, check
 requeued and resumes, more than once. Checked: the dependency order from sacct, the requeues,
 that the report's tables equal those of the same study run here (`grainlab study -j 1`), byte
 for byte, and that a failing preparation is reported with its log and never starts its tests.
-Each job takes seconds; the slow test about half a minute of CPU."""
+Each job takes seconds; the slow test about a minute of CPU."""
 import json
 import os
 import re
@@ -48,7 +48,7 @@ specimen = "loose"
 q_kPa = 60.0
 
 [[tests]]
-name = "dense-q60-slow"         # a slow p' ramp: a million steps, about a minute
+name = "dense-q60-slow"         # a slow p' ramp: over the one-minute limit
 specimen = "dense"
 q_kPa = 60.0
 [[tests.stages]]
@@ -60,8 +60,8 @@ stop = { q_kPa = 60.0, axial_strain = 0.05 }
 name = "csd"
 type = "csd"
 csd_mode = "mean_stress_ramp"
-mean_stress_rate_kPa_s = 800.0       # about a minute of CPU at time_step_factor 0.5 and skin 0.02 d_min
-stop = { q_below_fraction = 0.8, max_steps = 1000000 }
+mean_stress_rate_kPa_s = 400.0       # ~60 s of CPU; at 800 kPa/s it took 31 s (Dec 2026): too few for the signal
+stop = { q_below_fraction = 0.8, max_steps = 2500000 }
 """
 
 # A specimen denser than any compaction reaches: its preparation fails after one trial.
