@@ -2,7 +2,7 @@
 
 #include <unistd.h>
 
-#include <cstring>
+#include <bit>
 #include <filesystem>
 #include <fmt/format.h>
 #include <sstream>
@@ -15,12 +15,7 @@ namespace grainlab {
 
 namespace {
 constexpr std::uint32_t kTrialCacheVersion = 1;
-
-std::uint64_t bits_of(double x) {
-  std::uint64_t b = 0;
-  std::memcpy(&b, &x, sizeof b);
-  return b;
-}
+std::uint64_t bits_of(double x) { return std::bit_cast<std::uint64_t>(x); }
 }  // namespace
 
 std::string trial_relevant_protocol(const std::string& protocol_text) {

@@ -26,9 +26,9 @@ class CompactionTrialCache {
   // The trial at `friction` if a preparation with the same key computed it: its record and end state.
   std::optional<PreparationTrial> find(double friction, Simulation& end_state) const;
   void store(const PreparationTrial& trial, const Simulation& end_state) const;
-  std::string path_of(double friction) const;
 
  private:
+  std::string path_of(double friction) const;
   std::string directory_, key_text_;
   std::uint64_t key_ = 0;
 };
