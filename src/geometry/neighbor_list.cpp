@@ -1,5 +1,7 @@
 #include "geometry/neighbor_list.hpp"
 
+#include "geometry/cell_scan.hpp"
+
 #include "util/parallel.hpp"
 
 #include <algorithm>
@@ -84,83 +86,113 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
       if (wraps[k]) return (c + cells[k]) % cells[k];
       return (c < 0 || c >= cells[k]) ? -1 : c;
     };
-    // Rows of fixed chunks of particles, found in parallel and joined in chunk order: the list
-    // is the same for any thread count.
+    // The cloud in cell order, one array per component (geometry/cell_scan.hpp).
+    std::vector<double> cell_x(n), cell_y(n), cell_z(n), cell_r(n);
+    for (std::size_t e = 0; e < n; ++e) {
+      const std::uint32_t p = cell_particles[e];
+      cell_x[e] = position[p].x, cell_y[e] = position[p].y, cell_z[e] = position[p].z, cell_r[e] = radius[p];
+    }
+    const CellOrderedCloud cloud{cell_x.data(), cell_y.data(), cell_z.data(), cell_r.data(), cell_particles.data()};
+    // Each pair is found once, from the member that comes first in cell order: a particle scans
+    // the rest of its own cell and the 13 cells ahead of it (the half stencil of LAMMPS's
+    // npair_half_bin_newton; x fastest, then y, then z). With fewer than 3 cells along a periodic
+    // axis a cell is its own neighbour twice: there each particle scans the distinct cells of
+    // the full stencil and keeps the partners of higher index. Entries of consecutive cells are
+    // contiguous, so the scans run over few, long runs. Chunks of entries are searched in
+    // parallel; the rows are sorted at the end, so the list is the same for any thread count.
     bool repeated_cells = false;
     for (int k = 0; k < 3; ++k) repeated_cells = repeated_cells || (wraps[k] && cells[k] < 3);
     constexpr std::size_t kChunk = 1024;
     const std::size_t chunks = (n + kChunk - 1) / kChunk;
-    std::vector<std::vector<std::uint32_t>> chunk_partner(chunks);
-    std::vector<std::uint32_t> row_length(n, 0);
-    // The search reads through raw pointers held by value: through the captured vectors the
-    // compiler reloads every pointer after each push_back (it cannot rule out aliasing).
-    const Vec3* const x_of = position.data();
-    const double* const r_of = radius.data();
-    const std::uint32_t* const members = cell_particles.data();
+    std::vector<std::vector<std::uint32_t>> chunk_pairs(chunks);  // (first, second), flattened
     const std::uint32_t* const first_member = cell_start.data();
     const PeriodicBox* const cell_box = box ? &*box : nullptr;
     const double skin_of_list = skin_distance;
-    auto find_rows = [&, x_of, r_of, members, first_member, cell_box, skin_of_list](std::size_t chunk) {
-      std::vector<std::uint32_t> row;
-      std::vector<std::size_t> near_cells;
-      near_cells.reserve(27);
-      std::vector<std::uint32_t>& out = chunk_partner[chunk];
-      for (std::size_t i = chunk * kChunk; i < std::min(n, (chunk + 1) * kChunk); ++i) {
-        row.clear();
-        const Vec3 xi = x_of[i];
+    auto find_pairs = [&, first_member, cell_box, skin_of_list](std::size_t chunk) {
+      struct Run { std::uint32_t begin, end; };
+      std::vector<Run> runs;
+      runs.reserve(27);
+      std::vector<std::uint32_t> found;
+      auto add_entries = [&runs](std::uint32_t begin, std::uint32_t end) {
+        if (begin == end) return;
+        if (!runs.empty() && runs.back().end == begin) runs.back().end = end;
+        else runs.push_back({begin, end});
+      };
+      auto cell_at = [&](int cx, int cy, int cz) {
+        return (static_cast<std::size_t>(cz) * cells[1] + cy) * cells[0] + cx;
+      };
+      std::vector<std::uint32_t>& out = chunk_pairs[chunk];
+      for (std::size_t e = chunk * kChunk; e < std::min(n, (chunk + 1) * kChunk); ++e) {
+        const std::uint32_t i = cell_particles[e];
+        const Vec3 xi = position[i];
         const int ci[3] = {cell_coord(xi, 0), cell_coord(xi, 1), cell_coord(xi, 2)};
-        near_cells.clear();
-        for (int dz = -1; dz <= 1; ++dz) {
-          const int cz = neighbor_coord(ci[2] + dz, 2);
-          if (cz < 0) continue;
-          for (int dy = -1; dy <= 1; ++dy) {
-            const int cy = neighbor_coord(ci[1] + dy, 1);
-            if (cy < 0) continue;
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int cx = neighbor_coord(ci[0] + dx, 0);
-              if (cx < 0) continue;
-              near_cells.push_back((static_cast<std::size_t>(cz) * cells[1] + cy) * cells[0] + cx);
-            }
-          }
-        }
-        // Fewer than 3 cells along a periodic axis: the same cell is reached twice.
+        runs.clear();
         if (repeated_cells) {
-          std::sort(near_cells.begin(), near_cells.end());
-          near_cells.erase(std::unique(near_cells.begin(), near_cells.end()), near_cells.end());
-        }
-        const double r_i = r_of[i];
-        for (const std::size_t c : near_cells) {
-          // A cell's members are in ascending index: the partners j > i start past upper_bound.
-          const std::uint32_t* const end = members + first_member[c + 1];
-          const std::uint32_t* s = std::upper_bound(members + first_member[c], end, static_cast<std::uint32_t>(i));
-          if (cell_box) {
-            for (; s < end; ++s) {
-              const double cutoff = r_i + r_of[*s] + skin_of_list;
-              if (norm2(cell_box->minimum_image(x_of[*s] - xi)) < cutoff * cutoff) row.push_back(*s);
-            }
-          } else {
-            for (; s < end; ++s) {
-              const double cutoff = r_i + r_of[*s] + skin_of_list;
-              if (norm2(x_of[*s] - xi) < cutoff * cutoff) row.push_back(*s);
+          std::size_t near_cells[27], count = 0;
+          for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dx = -1; dx <= 1; ++dx) {
+                const int cx = neighbor_coord(ci[0] + dx, 0), cy = neighbor_coord(ci[1] + dy, 1),
+                          cz = neighbor_coord(ci[2] + dz, 2);
+                if (cx >= 0 && cy >= 0 && cz >= 0) near_cells[count++] = cell_at(cx, cy, cz);
+              }
+          std::sort(near_cells, near_cells + count);
+          count = static_cast<std::size_t>(std::unique(near_cells, near_cells + count) - near_cells);
+          for (std::size_t k = 0; k < count; ++k) add_entries(first_member[near_cells[k]], first_member[near_cells[k] + 1]);
+        } else {
+          // The own cell after this entry, then the cells ahead in the order x, y, z.
+          add_entries(static_cast<std::uint32_t>(e + 1), first_member[cell_at(ci[0], ci[1], ci[2]) + 1]);
+          for (int dz = 0; dz <= 1; ++dz) {
+            const int cz = neighbor_coord(ci[2] + dz, 2);
+            if (cz < 0) continue;
+            for (int dy = dz == 0 ? 0 : -1; dy <= 1; ++dy) {
+              const int cy = neighbor_coord(ci[1] + dy, 1);
+              if (cy < 0) continue;
+              for (int dx = dz == 0 && dy == 0 ? 1 : -1; dx <= 1; ++dx) {
+                const int cx = neighbor_coord(ci[0] + dx, 0);
+                if (cx < 0) continue;
+                const std::size_t c = cell_at(cx, cy, cz);
+                add_entries(first_member[c], first_member[c + 1]);
+              }
             }
           }
         }
-        std::sort(row.begin(), row.end());
-        out.insert(out.end(), row.begin(), row.end());
-        row_length[i] = static_cast<std::uint32_t>(row.size());
+        std::size_t candidates = 0;
+        for (const Run& r : runs) candidates += r.end - r.begin;
+        if (found.size() < candidates + kScanSlack) found.resize(candidates + kScanSlack);
+        std::uint32_t count = 0;
+        for (const Run& r : runs)
+          count += scan_cell_run(cloud, r.begin, r.end, xi, radius[i], skin_of_list, cell_box, found.data() + count);
+        for (std::uint32_t k = 0; k < count; ++k) {
+          const std::uint32_t j = found[k];
+          if (repeated_cells && j <= i) continue;
+          out.push_back(std::min(i, j));
+          out.push_back(std::max(i, j));
+        }
       }
     };
     if (n >= kParallelThreshold) {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(team_size(threads))
-      for (std::size_t chunk = 0; chunk < chunks; ++chunk) find_rows(chunk);
+      for (std::size_t chunk = 0; chunk < chunks; ++chunk) find_pairs(chunk);
     } else {
-      for (std::size_t chunk = 0; chunk < chunks; ++chunk) find_rows(chunk);
+      for (std::size_t chunk = 0; chunk < chunks; ++chunk) find_pairs(chunk);
     }
-    for (std::size_t i = 0; i < n; ++i) new_row_start[i + 1] = new_row_start[i] + row_length[i];
+    // The rows: a counting sort by the first member, then each row in ascending partner order.
+    for (const std::vector<std::uint32_t>& pairs : chunk_pairs)
+      for (std::size_t k = 0; k < pairs.size(); k += 2) ++new_row_start[pairs[k] + 1];
+    for (std::size_t i = 0; i < n; ++i) new_row_start[i + 1] += new_row_start[i];
     new_partner.resize(new_row_start[n]);
-    for (std::size_t chunk = 0; chunk < chunks; ++chunk)
-      std::copy(chunk_partner[chunk].begin(), chunk_partner[chunk].end(),
-                new_partner.begin() + new_row_start[chunk * kChunk]);
+    {
+      std::vector<std::uint32_t> fill(new_row_start.begin(), new_row_start.end() - 1);
+      for (const std::vector<std::uint32_t>& pairs : chunk_pairs)
+        for (std::size_t k = 0; k < pairs.size(); k += 2) new_partner[fill[pairs[k]]++] = pairs[k + 1];
+    }
+    for_each_index(n, threads, [&](std::size_t i) {
+      std::uint32_t* const row = new_partner.data() + new_row_start[i];
+      const std::uint32_t length = new_row_start[i + 1] - new_row_start[i];
+      for (std::uint32_t k = 1; k < length; ++k)  // insertion sort: rows are short
+        for (std::uint32_t m = k; m > 0 && row[m - 1] > row[m]; --m) std::swap(row[m - 1], row[m]);
+    });
   }
 
   // Carry the tangential history over: merge each old row with the new row (both sorted).
