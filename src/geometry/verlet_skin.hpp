@@ -20,7 +20,9 @@ namespace grainlab {
 
 // B / a, in smallest diameters x steps: a rebuild of the 33,480-sphere specimen took 19 ms, and
 // the pair pass 6.1 ms more per step for each d_min of skin (1 thread, 0.02 against 0.1 d_min
-// in a CSD stage; docs/performance.md "Round five").
+// in a CSD stage; docs/performance.md "Round five"). Measured with that round's search: the
+// half-stencil search of round seven rebuilds faster, so the ratio is now lower; kept until it
+// is measured again (docs/physics.md §10.1).
 inline constexpr double kSkinBalance = 3.0;
 
 // The skin of the next build, m: s* from the last list's lifetime `steps_since_build` at skin
