@@ -7,10 +7,9 @@
 // then the same arithmetic on every candidate, with no branch on its outcome: eight candidates
 // at a time with AVX-512 (distance and cutoff compared as a mask, the accepted indices
 // packed with a register compress), one at a time otherwise, written unconditionally and kept by
-// advancing the count. LAMMPS's binned build (npair_half_bin_newton) and GROMACS's cluster search
-// test candidates the same way; what they keep differs (both tests are exact here, and a pair is
-// listed when d^2 < (R_i + R_j + skin)^2, the scalar code's expression, evaluated in the same
-// order on both paths).
+// advancing the count. Both paths list a pair when d^2 < (R_i + R_j + skin)^2, with the same
+// operations in the same order (no fused multiply-add), so they give the same list. LAMMPS's
+// binned half build (npair_half_bin_newton) tests the same condition, one pair at a time.
 #include <bit>
 #include <cstdint>
 
