@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "contact/contact_kernel.hpp"
+#include "contact/touching_pairs.hpp"
 #include "geometry/vec3x8.hpp"
 #include "util/parallel.hpp"
 
@@ -144,6 +145,19 @@ inline void gather_scalars(const ParticleView& p, const std::uint32_t* __restric
   }
 }
 
+// The contact properties of pairs [0, count) of a batch whose indices are gathered (more than
+// one material).
+inline void gather_properties(const ParticleView& p, const ContactPropertyTable& table,
+                              const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
+                              PairBatch& __restrict b, int count) {
+  for (int m = 0; m < count; ++m) {
+    const ContactProperties& props = table(p.material[first[m]], p.material[second[m]]);
+    b.youngs[m] = props.effective_youngs, b.shear_modulus[m] = props.effective_shear;
+    b.friction[m] = props.friction, b.beta[m] = props.damping_beta;
+    b.kn[m] = props.normal_stiffness, b.kt[m] = props.tangential_stiffness;
+  }
+}
+
 // The 3-vectors of pairs [0, count) of a batch whose indices and scalars are gathered: the
 // branch vectors (minimum image), the velocity differences (plus the cell's flow), both spins,
 // and the tangential histories `shear[0, count)`. Eight pairs at a time by record transposes
@@ -199,7 +213,7 @@ inline void gather_vectors(const ParticleView& p, const PeriodicBox& box, bool d
 
 template <class Law, bool Dashpot, bool Periodic, bool Uniform>
 double accumulate(Particles& particles, const ContactPropertyTable& table, const ContactProperties& uniform, double dt,
-                  NeighborList& list, CrossPairForces& deferred, int threads) {
+                  NeighborList& list, CrossPairForces& deferred, bool select_touching_pairs, int threads) {
   const std::size_t n = particles.size();
   const ParticleView p(particles);
   Vec3* __restrict force = particles.force.data();
@@ -219,17 +233,22 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   const Vec3* __restrict applied = particles.applied_force.data();
   // The slip work of each block, summed in list order; the blocks' sums added in block order.
   deferred.block_slip_work.assign(list.block_count(), 0.0);
+  deferred.block_touching.assign(list.block_count(), 0);
   double* __restrict block_slip_work = deferred.block_slip_work.data();
   // Everything captured by value: the pointers then stay in registers (a capture by reference
   // is reloaded from the closure after every store).
-  auto block_pass = [=](std::size_t blk, PairBatch& b) {
-    const std::size_t lo = blk * block, hi = std::min(n, lo + block);
-    // The sums start at the applied load (zero in the lab: then exactly the contacts' sum).
+  // The sums start at the applied load (zero in the lab: then exactly the contacts' sum); the
+  // block's cross-pair slots at zero.
+  auto start_block = [=](std::size_t lo, std::size_t hi, std::size_t blk) {
     std::copy(applied + lo, applied + hi, force + lo);
     std::fill(torque + lo, torque + hi, Vec3{});
+    std::fill(deferred_force + block_first_cross[blk], deferred_force + block_first_cross[blk + 1], Vec3{});
+    std::fill(deferred_torque + block_first_cross[blk], deferred_torque + block_first_cross[blk + 1], Vec3{});
+  };
+  auto block_pass = [=](std::size_t blk, PairBatch& b) {
+    const std::size_t lo = blk * block, hi = std::min(n, lo + block);
+    start_block(lo, hi, blk);
     std::uint32_t slot = block_first_cross[blk];
-    std::fill(deferred_force + slot, deferred_force + block_first_cross[blk + 1], Vec3{});
-    std::fill(deferred_torque + slot, deferred_torque + block_first_cross[blk + 1], Vec3{});
     const std::uint32_t k_end = row_start[hi];
     double slip_work = 0.0;
     for (std::uint32_t k0 = row_start[lo]; k0 < k_end; k0 += kBatch) {
@@ -250,14 +269,7 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
         }
       }
       gather_scalars<Dashpot>(p, first, second, b, count);
-      if constexpr (!Uniform) {
-        for (int m = 0; m < count; ++m) {
-          const ContactProperties& props = (*properties)(p.material[first[m]], p.material[second[m]]);
-          b.youngs[m] = props.effective_youngs, b.shear_modulus[m] = props.effective_shear;
-          b.friction[m] = props.friction, b.beta[m] = props.damping_beta;
-          b.kn[m] = props.normal_stiffness, b.kt[m] = props.tangential_stiffness;
-        }
-      }
+      if constexpr (!Uniform) gather_properties(p, *properties, first, second, b, count);
       gather_vectors<Periodic>(p, box, deforming, first, second, shear + k0, b, count);
       // 2. Resolve (vectorised).
       resolve_batch<Law, Dashpot, Uniform>(b, count, dt, uniform);
@@ -303,18 +315,81 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
     }
     block_slip_work[blk] = slip_work;
   };
-  const std::size_t blocks = list.block_count();
-  if (blocks > 1 && n >= kParallelThreshold) {
-#pragma omp parallel num_threads(team_size(threads))
-    {
-      PairBatch batch;
-#pragma omp for schedule(static)  // contiguous blocks per thread, as the particle loops (util/parallel.hpp)
-      for (std::size_t blk = 0; blk < blocks; ++blk) block_pass(blk, batch);
+  // The same sums over the touching pairs only (contact/touching_pairs.hpp), for a loose list.
+  std::uint32_t* __restrict block_touching = deferred.block_touching.data();
+  auto touching_block_pass = [=](std::size_t blk, PairBatch& b) {
+    const std::size_t lo = blk * block, hi = std::min(n, lo + block);
+    start_block(lo, hi, blk);
+    std::uint32_t slot = block_first_cross[blk];
+    const std::uint32_t k_end = row_start[hi];
+    double slip_work = 0.0;
+    std::uint32_t touching_count = 0;
+    TouchingPairs<kBatch> t;
+    Vec3 history[kBatch];
+    for (std::uint32_t k = row_start[lo]; k < k_end; k += 8) {
+      const int chunk = static_cast<int>(std::min<std::uint32_t>(8, k_end - k));
+      slot = select_touching<Periodic>(p.position, p.radius, box, pair_first, partner, k, chunk,
+                                       static_cast<std::uint32_t>(hi), slot, shear, t);
+      if (t.count <= kBatch - 8 && k + 8 < k_end) continue;  // room for another chunk
+      const int count = t.count;
+      touching_count += static_cast<std::uint32_t>(count);
+      t.count = 0;
+      for (int m = 0; m < count; ++m) history[m] = shear[t.pair[m]];
+      gather_scalars<Dashpot>(p, t.first, t.second, b, count);
+      if constexpr (!Uniform) gather_properties(p, *properties, t.first, t.second, b, count);
+      gather_vectors<Periodic>(p, box, deforming, t.first, t.second, history, b, count);
+      resolve_batch<Law, Dashpot, Uniform>(b, count, dt, uniform);
+      // Accumulate in list order, as block_pass; a cross pair goes to the slot it was given.
+      int m = 0;
+#ifdef GRAINLAB_VEC3X8
+      for (; m + 8 <= count; m += 8) {
+        __m256d f[8], tj[8];
+        simd::transpose_to_records({_mm512_load_pd(b.force_x + m), _mm512_load_pd(b.force_y + m), _mm512_load_pd(b.force_z + m)}, f);
+        simd::transpose_to_records(
+            {_mm512_load_pd(b.torque_j_x + m), _mm512_load_pd(b.torque_j_y + m), _mm512_load_pd(b.torque_j_z + m)}, tj);
+        for (int q = 0; q < 8; ++q) {
+          shear[t.pair[m + q]] = {b.shear_x[m + q], b.shear_y[m + q], b.shear_z[m + q]};
+          const std::uint32_t i = t.first[m + q], j = t.second[m + q];
+          const bool crossing = j >= hi;
+          force[i] -= Vec3{b.force_x[m + q], b.force_y[m + q], b.force_z[m + q]};
+          torque[i] += Vec3{b.torque_i_x[m + q], b.torque_i_y[m + q], b.torque_i_z[m + q]};
+          simd::add_to_record(crossing ? deferred_force[t.slot[m + q]] : force[j], f[q]);
+          simd::add_to_record(crossing ? deferred_torque[t.slot[m + q]] : torque[j], tj[q]);
+          slip_work += b.slip_work[m + q];
+        }
+      }
+#endif
+      for (; m < count; ++m) {
+        shear[t.pair[m]] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
+        const std::uint32_t i = t.first[m], j = t.second[m];
+        const bool crossing = j >= hi;
+        const Vec3 f{b.force_x[m], b.force_y[m], b.force_z[m]};
+        force[i] -= f;
+        torque[i] += Vec3{b.torque_i_x[m], b.torque_i_y[m], b.torque_i_z[m]};
+        (crossing ? deferred_force[t.slot[m]] : force[j]) += f;
+        (crossing ? deferred_torque[t.slot[m]] : torque[j]) += Vec3{b.torque_j_x[m], b.torque_j_y[m], b.torque_j_z[m]};
+        slip_work += b.slip_work[m];
+      }
     }
-  } else {
-    PairBatch batch;
-    for (std::size_t blk = 0; blk < blocks; ++blk) block_pass(blk, batch);
-  }
+    block_slip_work[blk] = slip_work;
+    block_touching[blk] = touching_count;
+  };
+  const std::size_t blocks = list.block_count();
+  auto run_blocks = [&](auto&& pass) {
+    if (blocks > 1 && n >= kParallelThreshold) {
+#pragma omp parallel num_threads(team_size(threads))
+      {
+        PairBatch batch;
+#pragma omp for schedule(static)  // contiguous blocks per thread, as the particle loops (util/parallel.hpp)
+        for (std::size_t blk = 0; blk < blocks; ++blk) pass(blk, batch);
+      }
+    } else {
+      PairBatch batch;
+      for (std::size_t blk = 0; blk < blocks; ++blk) pass(blk, batch);
+    }
+  };
+  if (select_touching_pairs) run_blocks(touching_block_pass);
+  else run_blocks(block_pass);
 
   // Cross pairs last, in ascending first member, to the particles that have them.
   const std::uint32_t* __restrict cross_start = list.cross_start.data();
@@ -411,11 +486,27 @@ double accumulate_pair_forces(Particles& particles, const ContactPropertyTable& 
                               NeighborList& list, CrossPairForces& cross_forces, int threads) {
   cross_forces.resize(list.cross_pair_count());
   const ContactProperties* uniform = uniform_properties(particles, table);
+  // The touching pairs picked out first while few listed pairs touch; otherwise every pair
+  // through the contact law, with a recount now and then (the same bits either way).
+  const bool select = cross_forces.touching_share < CrossPairForces::kSelectBelowShare ||
+                      cross_forces.steps_since_count >= CrossPairForces::kRecountEvery;
   double slip_work = 0.0;
   dispatch(law, has_dashpot(table), list.periodic_box.has_value(), [&]<class Law, bool D, bool P>() {
-    if (uniform) slip_work = accumulate<Law, D, P, true>(particles, table, *uniform, shear_dt, list, cross_forces, threads);
-    else slip_work = accumulate<Law, D, P, false>(particles, table, table.pair.front(), shear_dt, list, cross_forces, threads);
+    if (uniform)
+      slip_work = accumulate<Law, D, P, true>(particles, table, *uniform, shear_dt, list, cross_forces, select, threads);
+    else
+      slip_work = accumulate<Law, D, P, false>(particles, table, table.pair.front(), shear_dt, list, cross_forces,
+                                               select, threads);
   });
+  if (select) {
+    std::uint64_t touching = 0;
+    for (const std::uint32_t c : cross_forces.block_touching) touching += c;
+    cross_forces.touching_share =
+        list.pair_count() > 0 ? static_cast<double>(touching) / static_cast<double>(list.pair_count()) : 0.0;
+    cross_forces.steps_since_count = 0;
+  } else {
+    ++cross_forces.steps_since_count;
+  }
   return slip_work;
 }
 

@@ -24,11 +24,21 @@ struct PairContactResults {
   void resize(std::size_t n);
 };
 
-// Contributions of the cross pairs (NeighborList::cross_slot) of the last evaluation, one per slot.
+// Contributions of the cross pairs (NeighborList::cross_slot) of the last evaluation, one per
+// slot, and what the pair pass keeps between steps to choose its path.
 struct CrossPairForces {
   std::vector<Vec3> force_on_j;  // N
   std::vector<Vec3> torque_j;    // N m
   std::vector<double> block_slip_work;  // J, per accumulation block: the Coulomb cap's dissipation
+  // The pair pass picks out the touching pairs before the contact law (contact/touching_pairs.hpp)
+  // while fewer than kSelectBelowShare of the listed pairs touched at the last count; above,
+  // it resolves every listed pair and counts again after kRecountEvery steps. The path
+  // changes the time a step takes, never its results.
+  static constexpr double kSelectBelowShare = 0.7;
+  static constexpr std::uint32_t kRecountEvery = 100;
+  std::vector<std::uint32_t> block_touching;  // touching pairs per block, at a counting step
+  double touching_share = 0.0;                // of the listed pairs, at the last count (0: none yet)
+  std::uint32_t steps_since_count = 0;
   void resize(std::size_t n);
 };
 

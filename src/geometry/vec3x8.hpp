@@ -41,7 +41,7 @@ struct Components8 {
 inline __m256d load_record(const Vec3& v) { return _mm256_maskz_loadu_pd(0x7, &v.x); }
 
 // The three components of records base[index[0..7]].
-inline Components8 load_transpose(const Vec3* base, const std::uint32_t* index) {
+[[gnu::always_inline]] inline Components8 load_transpose(const Vec3* base, const std::uint32_t* index) {
   // a0 = [r0 | r2], a1 = [r1 | r3], a2 = [r4 | r6], a3 = [r5 | r7] (256-bit halves)
   const __m512d a0 = _mm512_insertf64x4(_mm512_castpd256_pd512(load_record(base[index[0]])), load_record(base[index[2]]), 1);
   const __m512d a1 = _mm512_insertf64x4(_mm512_castpd256_pd512(load_record(base[index[1]])), load_record(base[index[3]]), 1);
