@@ -34,7 +34,7 @@ struct CrossPairForces {
   // while fewer than kSelectBelowShare of the listed pairs touched at the last count; above,
   // it resolves every listed pair and counts again after kRecountEvery steps. The path
   // changes the time a step takes, never its results.
-  static constexpr double kSelectBelowShare = 0.7;
+  static constexpr double kSelectBelowShare = 0.6;
   static constexpr std::uint32_t kRecountEvery = 100;
   std::vector<std::uint32_t> block_touching;  // touching pairs per block, at a counting step
   double touching_share = 0.0;                // of the listed pairs, at the last count (0: none yet)
