@@ -20,9 +20,10 @@ namespace grainlab {
 
 // B / a, in smallest diameters x steps: a rebuild of the 33,480-sphere specimen took 19 ms, and
 // the pair pass 6.1 ms more per step for each d_min of skin (1 thread, 0.02 against 0.1 d_min
-// in a CSD stage; docs/performance.md "Round five"). Measured with that round's search: the
-// half-stencil search of round seven rebuilds faster, so the ratio is now lower; kept until it
-// is measured again (docs/physics.md §10.1).
+// in a CSD stage; docs/performance.md "Round five"). The search of round seven rebuilds
+// faster, and the pair pass of round eight passes over a loose list's open pairs cheaply; a
+// compaction measured with 1.5, 3 and 6 ran equally fast at 1.5 and 3 and 6-10 % further in its
+// loose start at 6 (docs/physics.md §10.1). Kept at 3.
 inline constexpr double kSkinBalance = 3.0;
 
 // The skin of the next build, m: s* from the last list's lifetime `steps_since_build` at skin
