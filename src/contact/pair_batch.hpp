@@ -73,7 +73,6 @@ inline Vec3 branch_vector(const ParticleView& p, std::size_t i, std::uint32_t j,
 // what breaks the long dependency chain of one Hertz–Mindlin contact (three square roots, two
 // divisions).
 constexpr int kBatch = 64;
-constexpr std::uint32_t kPrefetchDistance = 16;  // pairs
 struct alignas(64) PairBatch {
   double branch_x[kBatch], branch_y[kBatch], branch_z[kBatch];  // l = x_j - x_i (minimum image)
   double dv_x[kBatch], dv_y[kBatch], dv_z[kBatch];              // v_j - v_i

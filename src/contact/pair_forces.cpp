@@ -23,6 +23,9 @@ namespace {
 
 using namespace pair_batch;
 
+// How far ahead in the list the dense pass asks for its partners' data (software prefetch).
+constexpr std::uint32_t kPrefetchDistance = 16;  // pairs
+
 template <class Law, bool Dashpot, bool Periodic, bool Uniform>
 double accumulate(Particles& particles, const ContactPropertyTable& table, const ContactProperties& uniform, double dt,
                   NeighborList& list, CrossPairForces& deferred, bool select_touching_pairs, int threads) {
@@ -47,11 +50,10 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   deferred.block_slip_work.assign(list.block_count(), 0.0);
   deferred.block_touching.assign(list.block_count(), 0);
   double* __restrict block_slip_work = deferred.block_slip_work.data();
-  // Everything captured by value: the pointers then stay in registers (a capture by reference
-  // is reloaded from the closure after every store).
   // A block's particles [lo, hi), its first cross-pair slot and the end of its pairs. Its sums
   // start at the applied load (zero in the lab: then exactly the contacts' sum), its cross-pair
-  // slots at zero.
+  // slots at zero. The lambdas capture everything by value: the pointers then stay in registers
+  // (a capture by reference is reloaded from the closure after every store).
   struct BlockStart {
     std::size_t lo, hi;
     std::uint32_t slot, k_end;
@@ -143,8 +145,8 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
     Vec3 history[kBatch];
     for (std::uint32_t k = row_start[lo]; k < k_end; k += 8) {
       const int chunk = static_cast<int>(std::min<std::uint32_t>(8, k_end - k));
-      slot = select_touching<Periodic>(p.position, p.radius, box, pair_first, partner, k, chunk,
-                                       static_cast<std::uint32_t>(hi), slot, shear, t);
+      slot = select_touching<Periodic>(p, box, pair_first, partner, k, chunk, static_cast<std::uint32_t>(hi), slot,
+                                       shear, t);
       if (t.count <= kBatch - 8 && k + 8 < k_end) continue;  // room for another chunk
       const int count = t.count;
       touching_count += static_cast<std::uint32_t>(count);

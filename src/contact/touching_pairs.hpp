@@ -1,7 +1,8 @@
 #pragma once
 // The touching pairs of a stretch of the Verlet list, picked out before the contact law runs,
-// for lists whose pairs are mostly open: in a compaction the grains are apart and a list
-// holds two to twenty times as many pairs as touch (docs/performance.md, "Round eight"). The
+// for lists whose pairs are mostly open: in a compaction the grains are apart (in the one
+// measured, 3.8 % of the listed pairs touched after 5,000 steps and 54 % after 20,000;
+// docs/performance.md, rounds seven and eight). The
 // pair pass (contact/pair_forces.cpp) then gathers, resolves and accumulates only the
 // touching ones. The test is the contact law's own, d^2 < (R_i + R_j)^2 on the same branch
 // vector with the same roundings (contact_kinematics), so a pair is picked exactly when the
@@ -10,6 +11,7 @@
 // the same bits either way.
 #include <cstdint>
 
+#include "contact/pair_batch.hpp"
 #include "geometry/periodic_box.hpp"
 #include "geometry/vec3.hpp"
 #include "geometry/vec3x8.hpp"
@@ -29,8 +31,8 @@ struct TouchingPairs {
 // shear[k] of the open ones, and returns `slot` advanced past the chunk's cross pairs
 // (second member >= block_end).
 template <bool Periodic, int Capacity>
-inline std::uint32_t select_touching(const Vec3* __restrict position, const double* __restrict radius,
-                                     const PeriodicBox& box, const std::uint32_t* __restrict first,
+inline std::uint32_t select_touching(const pair_batch::ParticleView& p, const PeriodicBox& box,
+                                     const std::uint32_t* __restrict first,
                                      const std::uint32_t* __restrict second, std::uint32_t k0, int n,
                                      std::uint32_t block_end, std::uint32_t slot, Vec3* __restrict shear,
                                      TouchingPairs<Capacity>& out) {
@@ -40,17 +42,17 @@ inline std::uint32_t select_touching(const Vec3* __restrict position, const doub
     const __m256i si = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second + k0));
     const std::uint32_t* i8 = first + k0;
     const std::uint32_t* j8 = second + k0;
-    const simd::Components8 xi = simd::load_transpose(position, i8), xj = simd::load_transpose(position, j8);
+    const simd::Components8 xi = simd::load_transpose(p.position, i8), xj = simd::load_transpose(p.position, j8);
     simd::Components8 l{_mm512_sub_pd(xj.x, xi.x), _mm512_sub_pd(xj.y, xi.y), _mm512_sub_pd(xj.z, xi.z)};
     if constexpr (Periodic) l = simd::minimum_image(box, l);
     // norm2 as Vec3's dot: (x x + y y) + z z, one rounding each.
     const __m512d distance2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(l.x, l.x), _mm512_mul_pd(l.y, l.y)),
                                             _mm512_mul_pd(l.z, l.z));
     const __m512d contact_distance =
-        _mm512_add_pd(_mm512_setr_pd(radius[i8[0]], radius[i8[1]], radius[i8[2]], radius[i8[3]], radius[i8[4]],
-                                     radius[i8[5]], radius[i8[6]], radius[i8[7]]),
-                      _mm512_setr_pd(radius[j8[0]], radius[j8[1]], radius[j8[2]], radius[j8[3]], radius[j8[4]],
-                                     radius[j8[5]], radius[j8[6]], radius[j8[7]]));
+        _mm512_add_pd(_mm512_setr_pd(p.radius[i8[0]], p.radius[i8[1]], p.radius[i8[2]], p.radius[i8[3]], p.radius[i8[4]],
+                                     p.radius[i8[5]], p.radius[i8[6]], p.radius[i8[7]]),
+                      _mm512_setr_pd(p.radius[j8[0]], p.radius[j8[1]], p.radius[j8[2]], p.radius[j8[3]], p.radius[j8[4]],
+                                     p.radius[j8[5]], p.radius[j8[6]], p.radius[j8[7]]));
     const __mmask8 touching =
         _mm512_cmp_pd_mask(distance2, _mm512_mul_pd(contact_distance, contact_distance), _CMP_LT_OQ);
     const __mmask8 crossing = _mm256_cmpge_epu32_mask(si, _mm256_set1_epi32(static_cast<int>(block_end)));
@@ -85,8 +87,8 @@ inline std::uint32_t select_touching(const Vec3* __restrict position, const doub
   // A last chunk of fewer than eight pairs, or no AVX-512: one pair at a time.
   for (int q = 0; q < n; ++q) {
     const std::uint32_t k = k0 + static_cast<std::uint32_t>(q), i = first[k], j = second[k];
-    const Vec3 l = Periodic ? box.minimum_image(position[j] - position[i]) : position[j] - position[i];
-    const double contact_distance = radius[i] + radius[j];
+    const Vec3 l = pair_batch::branch_vector<Periodic>(p, i, j, box);
+    const double contact_distance = p.radius[i] + p.radius[j];
     const bool touching = norm2(l) < contact_distance * contact_distance;
     const int c = out.count;  // written always, kept when touching (no branch on the test)
     out.pair[c] = k, out.first[c] = i, out.second[c] = j, out.slot[c] = slot;

@@ -2,12 +2,13 @@
 // law, or the touching pairs picked out first (contact/touching_pairs.hpp), for a loose list.
 // Both must give the same bits: forces, torques, cross-pair sums, tangential histories (an open
 // pair's dropped, a touching pair's updated) and the Coulomb cap's dissipation. Checked on a
-// sheared, frictional cloud of 3,000 grains, a third of its listed pairs touching, in several
+// sheared, frictional cloud of 3,000 grains, 28-52 % of its listed pairs touching, in several
 // force blocks (so cross pairs occur and the last chunk of a block is short), in open space
 // and in a periodic cell, with and without a dashpot, with one material and with two, at 1
 // and 2 threads; and the share of touching pairs the picking path counts is the true one.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 #include <random>
 #include <tuple>
@@ -106,6 +107,8 @@ TEST_P(TouchingPairs, PickingThemGivesTheBitsOfResolvingEveryPair) {
     opened += !contacts.touching[k] && history;
   }
   const double share = static_cast<double>(touching) / static_cast<double>(contacts.touching.size());
+  std::printf("touching share %.3f of %zu listed pairs, %zu just opened with a history\n", share,
+              contacts.touching.size(), opened);
   ASSERT_GT(share, 0.1);  // a loose list, with contacts enough to test anything
   ASSERT_LT(share, 0.7);
   ASSERT_GT(with_history, touching / 2);  // most contacts carry a history
