@@ -103,7 +103,7 @@ add_library(grainlab_lab
 )
 target_link_libraries(grainlab_lab PUBLIC grainlab_measure grainlab_io)
 
-add_library(grainlab_bench src/bench/standard_workload.cpp)
+add_library(grainlab_bench src/bench/standard_workload.cpp src/bench/core_to_core.cpp)
 target_link_libraries(grainlab_bench PUBLIC grainlab_io)
 
 # The Python module (src/python, docs/python.md): built when pybind11 is found, for Debian's

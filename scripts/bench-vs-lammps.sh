@@ -25,11 +25,14 @@ GRAINLAB="$BUILD/grainlab"
 command -v "$LMP" >/dev/null || { echo "error: $LMP not found (apt-get install -y lammps openmpi-bin)" >&2; exit 1; }
 LOG_DIR=$(mktemp -d)
 trap 'rm -rf "$LOG_DIR"' EXIT
+: >"$LOG_DIR/core-to-core"
 
 grainlab_us() {  # threads
   local log="$LOG_DIR/grainlab-$1.log"
   "$GRAINLAB" bench --packing "$PACKING_TXT" --steps "$STEPS" --warmup "$WARMUP" --threads "$1" >"$log"
   echo "--- grainlab, $1 thread(s)" >&2; cat "$log" >&2
+  # The cache line's trip between the two cores, as this run found it (a number, or nothing).
+  awk '/^core_to_core_one_way_ns:/ && $2 + 0 > 0 {print $2}' "$log" >>"$LOG_DIR/core-to-core"
   awk '/^us_per_particle_step:/ {print $2}' "$log"
 }
 
@@ -66,6 +69,8 @@ done
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", a / b}'; }
 echo
 echo "Standard workload: 33,480 spheres, $WARMUP warmup + $STEPS timed steps, median of $REPEATS interleaved runs (range in brackets); $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+LATENCY=$(sort -g "$LOG_DIR/core-to-core" 2>/dev/null | awk '{v[NR] = $1} END {if (NR) printf "%s ns (%s-%s)", v[int((NR + 1) / 2)], v[1], v[NR]; else printf "not measured"}')
+echo "Core-to-core latency (one way, bench/core_to_core.hpp), over grainlab's runs: $LATENCY"
 echo
 echo "| code | 1 thread/rank (us/particle-step) | 2 threads/ranks (us/particle-step) |"
 echo "| --- | --- | --- |"

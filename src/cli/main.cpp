@@ -13,6 +13,7 @@
 #include <vector>
 
 
+#include "bench/core_to_core.hpp"
 #include "bench/standard_workload.hpp"
 #include "io/packing.hpp"
 #include "io/run_directory.hpp"
@@ -201,6 +202,11 @@ int bench(const BenchOptions& o) {
   fmt::print("wall_time_s:               {:.4f}\n", r.wall_seconds);
   fmt::print("us_per_particle_step:      {:.5f}\n", r.microseconds_per_particle_step());
   fmt::print("particle_steps_per_s:      {:.4g}\n", r.particle_steps_per_second());
+  // The machine's price of data that crosses between threads (bench/core_to_core.hpp).
+  if (const CoreToCoreLatency c = measure_core_to_core_latency(); c.measured)
+    fmt::print("core_to_core_one_way_ns:   {:.1f}\n", c.one_way_ns);
+  else
+    fmt::print("core_to_core_one_way_ns:   not measured (one processor, or two threads could not run at once)\n");
   return 0;
 }
 

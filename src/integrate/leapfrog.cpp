@@ -60,6 +60,9 @@ namespace {
 // With Affine (a deforming cell, docs/physics.md §13.1) the position is first carried with the
 // homogeneous flow, x <- lo + (x - lo) stretch, and the reference with the flow since the build,
 // lo + (reference - lo) reference_stretch; `box` is then the cell after this step.
+// How far ahead the integration asks for the records it will write, with more than one thread.
+constexpr std::size_t kWriteAhead = 256;  // particles (32 groups of eight)
+
 template <bool Check, bool Affine = false>
 bool leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const PeriodicBox* box, const Vec3* reference,
               double limit2, int threads, Vec3 stretch = {}, Vec3 reference_stretch = {}) {
@@ -109,6 +112,12 @@ bool leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const 
   };
   // Particles [8 g, 8 g + 8): eight at a time where none has a blocked degree of freedom and
   // none leaves the cell (the wrap's rare case); otherwise, and for the last few, one by one.
+  // With more than one thread, the records a group will write are asked for ahead, for writing:
+  // some of them were read by the neighbouring thread's pair pass (its partners in this thread's
+  // particles), and a line held by another core must be taken back from it before it can be
+  // written. Asked for early and for writing, several such transfers are under way at once
+  // (docs/performance.md, round nine). On one thread the lines are this core's already.
+  const bool parallel = n >= kParallelThreshold && team_size(threads) > 1;
   auto update_group = [=](std::size_t group) {
     const std::size_t i = 8 * group;
     bool moved = false;
@@ -116,6 +125,12 @@ bool leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const 
     std::uint64_t blocked8 = 1;
     if (i + 8 <= n) std::memcpy(&blocked8, blocked_dofs + i, 8);
     if (blocked8 == 0) {
+      if (parallel && i + kWriteAhead + 8 <= n)
+        for (int line = 0; line < 3; ++line) {  // eight records: three cache lines of each array
+          __builtin_prefetch(&velocity[i + kWriteAhead].x + 8 * line, 1);
+          __builtin_prefetch(&spin[i + kWriteAhead].x + 8 * line, 1);
+          __builtin_prefetch(&position[i + kWriteAhead].x + 8 * line, 1);
+        }
       const __m512d dt8 = _mm512_set1_pd(dt), one = _mm512_set1_pd(1.0);
       const __m512d inv_mass = _mm512_div_pd(one, _mm512_loadu_pd(mass + i));
       const __m512d inv_inertia = _mm512_div_pd(one, _mm512_loadu_pd(inertia + i));
@@ -163,7 +178,7 @@ bool leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const 
   };
   const std::size_t groups = (n + 7) / 8;
   bool moved = false;
-  if (n >= kParallelThreshold) {
+  if (parallel) {
     // Contiguous ranges, as for_each_index (util/parallel.hpp).
 #pragma omp parallel for schedule(static) reduction(|| : moved) num_threads(team_size(threads))
     for (std::size_t group = 0; group < groups; ++group) moved = update_group(group) || moved;
