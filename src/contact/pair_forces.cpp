@@ -75,16 +75,21 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
       // 1. Gather: each pair's indices and scalars, then its 3-vectors.
       const std::uint32_t* __restrict first = pair_first + k0;  // the batch's pairs (first[m], second[m])
       const std::uint32_t* __restrict second = partner + k0;
-      for (int m = 0; m < count; ++m) {
-        const std::uint32_t k = k0 + m;
+      {
         // The partners' data is an indexed access the hardware prefetcher cannot foresee: ask
-        // for it a few pairs ahead.
-        if (k + kPrefetchDistance < k_end) {
+        // for it a few pairs ahead. (The pointers are copied first: in the loop GCC would
+        // reload them from the closure at every pair.)
+        const Vec3* const position = p.position;
+        const Vec3* const velocity = p.velocity;
+        const Vec3* const spin = p.spin;
+        const double* const radius = p.radius;
+        const std::uint32_t last_ahead = k_end > kPrefetchDistance ? k_end - kPrefetchDistance : 0;  // pairs k < it
+        for (std::uint32_t k = k0; k < std::min<std::uint32_t>(k0 + count, last_ahead); ++k) {
           const std::uint32_t ahead = partner[k + kPrefetchDistance];
-          __builtin_prefetch(&p.position[ahead]);
-          __builtin_prefetch(&p.velocity[ahead]);
-          __builtin_prefetch(&p.spin[ahead]);
-          __builtin_prefetch(&p.radius[ahead]);
+          __builtin_prefetch(&position[ahead]);
+          __builtin_prefetch(&velocity[ahead]);
+          __builtin_prefetch(&spin[ahead]);
+          __builtin_prefetch(&radius[ahead]);
         }
       }
       gather_scalars<Dashpot>(p, first, second, b, count);
