@@ -1,8 +1,10 @@
 #include "contact/pair_forces.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "contact/pair_batch.hpp"
 #include "contact/touching_pairs.hpp"
@@ -197,13 +199,34 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
     block_touching[blk] = touching_count;
   };
   const std::size_t blocks = list.block_count();
+  // In parallel, two threads share the blocks of their two contiguous ranges (those of the
+  // particle loops, util/parallel.hpp) and meet in the middle: the first takes blocks upwards
+  // from the start, the second downwards from the end, each claim counted on the pair's
+  // counter. Each thread keeps to nearly the same blocks every step (their particles stay in
+  // its cache), and the boundary moves to where the two meet. A fixed split left one waiting:
+  // a block's pairs reach only to later blocks, so the lower thread reads its partner's
+  // particles and is the slower (docs/performance.md, round nine). Which thread sums a block
+  // never changes the results.
+  struct alignas(64) ClaimCounter {
+    std::atomic<std::size_t> claimed{0};
+  };
+  const int team = team_size(threads);
   auto run_blocks = [&](auto&& pass) {
-    if (blocks > 1 && n >= kParallelThreshold) {
-#pragma omp parallel num_threads(team_size(threads))
+    if (blocks > 1 && n >= kParallelThreshold && team > 1) {
+      std::vector<ClaimCounter> counters(static_cast<std::size_t>(team + 1) / 2);
+#pragma omp parallel num_threads(team)
       {
         PairBatch batch;
-#pragma omp for schedule(static)  // contiguous blocks per thread, as the particle loops (util/parallel.hpp)
-        for (std::size_t blk = 0; blk < blocks; ++blk) pass(blk, batch);
+        const int thread = omp_get_thread_num(), threads_here = omp_get_num_threads();
+        const int first_of_two = thread & ~1;
+        auto range_start = [&](int t) {
+          return blocks * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads_here);
+        };
+        const std::size_t lo = range_start(first_of_two), hi = range_start(std::min(first_of_two + 2, threads_here));
+        std::atomic<std::size_t>& claimed = counters[static_cast<std::size_t>(thread / 2)].claimed;
+        const bool downwards = (thread & 1) != 0;
+        for (std::size_t mine = 0; claimed.fetch_add(1, std::memory_order_relaxed) < hi - lo; ++mine)
+          pass(downwards ? hi - 1 - mine : lo + mine, batch);
       }
     } else {
       PairBatch batch;
