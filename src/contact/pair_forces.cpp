@@ -219,10 +219,11 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
         PairBatch batch;
         const int thread = omp_get_thread_num(), threads_here = omp_get_num_threads();
         const int first_of_two = thread & ~1;
-        auto range_start = [&](int t) {
+        auto first_block_of = [&](int t) {  // thread t's range of the static split
           return blocks * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads_here);
         };
-        const std::size_t lo = range_start(first_of_two), hi = range_start(std::min(first_of_two + 2, threads_here));
+        const std::size_t lo = first_block_of(first_of_two);
+        const std::size_t hi = first_block_of(std::min(first_of_two + 2, threads_here));
         std::atomic<std::size_t>& claimed = counters[static_cast<std::size_t>(thread / 2)].claimed;
         const bool downwards = (thread & 1) != 0;
         for (std::size_t mine = 0; claimed.fetch_add(1, std::memory_order_relaxed) < hi - lo; ++mine)

@@ -55,14 +55,14 @@ void integrate_leapfrog(Particles& p, double dt, double alpha, const Vec3& gravi
 }
 
 namespace {
+// How far ahead the integration asks for the records it will write, with more than one thread.
+constexpr std::size_t kWriteAhead = 256;  // particles (32 groups of eight)
+
 // The update of every particle; with Check, also whether some particle now lies more than
 // sqrt(limit2) from `reference` (an OR over particles: the same answer for any thread count).
 // With Affine (a deforming cell, docs/physics.md §13.1) the position is first carried with the
 // homogeneous flow, x <- lo + (x - lo) stretch, and the reference with the flow since the build,
 // lo + (reference - lo) reference_stretch; `box` is then the cell after this step.
-// How far ahead the integration asks for the records it will write, with more than one thread.
-constexpr std::size_t kWriteAhead = 256;  // particles (32 groups of eight)
-
 template <bool Check, bool Affine = false>
 bool leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const PeriodicBox* box, const Vec3* reference,
               double limit2, int threads, Vec3 stretch = {}, Vec3 reference_stretch = {}) {
