@@ -3,8 +3,8 @@
 // latency that every value one thread writes and the other then reads pays, so the price of
 // the data that crosses between the threads' particles at each step (the pair pass reads the
 // partners a neighbouring thread has just moved; docs/performance.md, round nine). On one VM it
-// was measured at 87 ns one session hour and 220 ns the next, and the 2-thread benchmark moved
-// with it: `grainlab bench` prints it beside its rate so that 2-thread figures can be compared.
+// ranged from 56 to 257 ns within an hour, and the 2-thread benchmark moved with it: `grainlab
+// bench` prints it beside its rate so that 2-thread figures can be compared.
 #include <cstdint>
 
 namespace grainlab {
