@@ -28,6 +28,51 @@ using namespace pair_batch;
 // How far ahead in the list the dense pass asks for its partners' data (software prefetch).
 constexpr std::uint32_t kPrefetchDistance = 16;  // pairs
 
+// Adds a resolved batch's pairs [0, count) to the block's sums in list order: -F and the torque
+// on i to the first member i = first[m], F and the torque on j to the second member j =
+// second[m], or to the cross-pair slot slot_of(m, true) when j lies in a later block (j >= hi).
+// An open pair adds zeros. slot_of(m, crossing) is called for every pair, in list order.
+template <class SlotOf>
+[[gnu::always_inline]] inline void add_batch(const PairBatch& __restrict b, int count,
+                                             const std::uint32_t* __restrict first,
+                                             const std::uint32_t* __restrict second, std::size_t hi,
+                                             Vec3* __restrict force, Vec3* __restrict torque,
+                                             Vec3* __restrict deferred_force, Vec3* __restrict deferred_torque,
+                                             SlotOf&& slot_of, double& slip_work) {
+  int m = 0;
+#ifdef GRAINLAB_VEC3X8
+  for (; m + 8 <= count; m += 8) {
+    __m256d f[8], tj[8];
+    simd::transpose_to_records({_mm512_load_pd(b.force_x + m), _mm512_load_pd(b.force_y + m), _mm512_load_pd(b.force_z + m)}, f);
+    simd::transpose_to_records(
+        {_mm512_load_pd(b.torque_j_x + m), _mm512_load_pd(b.torque_j_y + m), _mm512_load_pd(b.torque_j_z + m)}, tj);
+    for (int q = 0; q < 8; ++q) {
+      const std::uint32_t i = first[m + q], j = second[m + q];
+      const bool crossing = j >= hi;
+      const std::uint32_t slot = slot_of(m + q, crossing);
+      // The first member's record is updated by consecutive pairs of its row: scalar, whose
+      // stores forward to the next pair's loads (a masked vector store does not).
+      force[i] -= Vec3{b.force_x[m + q], b.force_y[m + q], b.force_z[m + q]};
+      torque[i] += Vec3{b.torque_i_x[m + q], b.torque_i_y[m + q], b.torque_i_z[m + q]};
+      simd::add_to_record(crossing ? deferred_force[slot] : force[j], f[q]);
+      simd::add_to_record(crossing ? deferred_torque[slot] : torque[j], tj[q]);
+      slip_work += b.slip_work[m + q];
+    }
+  }
+#endif
+  for (; m < count; ++m) {
+    const std::uint32_t i = first[m], j = second[m];
+    const bool crossing = j >= hi;
+    const std::uint32_t slot = slot_of(m, crossing);
+    const Vec3 f{b.force_x[m], b.force_y[m], b.force_z[m]};
+    force[i] -= f;
+    torque[i] += Vec3{b.torque_i_x[m], b.torque_i_y[m], b.torque_i_z[m]};
+    (crossing ? deferred_force[slot] : force[j]) += f;
+    (crossing ? deferred_torque[slot] : torque[j]) += Vec3{b.torque_j_x[m], b.torque_j_y[m], b.torque_j_z[m]};
+    slip_work += b.slip_work[m];
+  }
+}
+
 template <class Law, bool Dashpot, bool Periodic, bool Uniform>
 double accumulate(Particles& particles, const ContactPropertyTable& table, const ContactProperties& uniform, double dt,
                   NeighborList& list, CrossPairForces& deferred, bool select_touching_pairs, int threads) {
@@ -99,45 +144,17 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
       gather_vectors<Periodic>(p, box, deforming, first, second, shear + k0, b, count);
       // 2. Resolve (vectorised).
       resolve_batch<Law, Dashpot, Uniform>(b, count, dt, uniform);
-      // 3. Accumulate in list order (an open pair adds zeros); store the history. A pair whose
-      // second member lies in a later block goes to its own slot, added last.
+      // 3. Store the histories; accumulate in list order. A pair whose second member lies in a
+      // later block goes to its own slot (the next one: they are numbered in list order).
       int m = 0;
 #ifdef GRAINLAB_VEC3X8
-      for (; m + 8 <= count; m += 8) {
+      for (; m + 8 <= count; m += 8)
         simd::store_consecutive({_mm512_load_pd(b.shear_x + m), _mm512_load_pd(b.shear_y + m), _mm512_load_pd(b.shear_z + m)},
                                 shear + k0 + m);
-        __m256d f[8], tj[8];
-        simd::transpose_to_records({_mm512_load_pd(b.force_x + m), _mm512_load_pd(b.force_y + m), _mm512_load_pd(b.force_z + m)}, f);
-        simd::transpose_to_records(
-            {_mm512_load_pd(b.torque_j_x + m), _mm512_load_pd(b.torque_j_y + m), _mm512_load_pd(b.torque_j_z + m)}, tj);
-        for (int q = 0; q < 8; ++q) {
-          const std::uint32_t i = first[m + q], j = second[m + q];
-          const bool crossing = j >= hi;
-          // The first member's record is updated by consecutive pairs of its row: scalar, whose
-          // stores forward to the next pair's loads (a masked vector store does not).
-          force[i] -= Vec3{b.force_x[m + q], b.force_y[m + q], b.force_z[m + q]};
-          torque[i] += Vec3{b.torque_i_x[m + q], b.torque_i_y[m + q], b.torque_i_z[m + q]};
-          simd::add_to_record(crossing ? deferred_force[slot] : force[j], f[q]);
-          simd::add_to_record(crossing ? deferred_torque[slot] : torque[j], tj[q]);
-          slot += crossing;
-          slip_work += b.slip_work[m + q];
-        }
-      }
 #endif
-      for (; m < count; ++m) {
-        shear[k0 + m] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
-        const std::uint32_t i = first[m], j = second[m];
-        const bool crossing = j >= hi;
-        const Vec3 f{b.force_x[m], b.force_y[m], b.force_z[m]};
-        force[i] -= f;
-        torque[i] += Vec3{b.torque_i_x[m], b.torque_i_y[m], b.torque_i_z[m]};
-        Vec3& force_j = crossing ? deferred_force[slot] : force[j];
-        Vec3& torque_j = crossing ? deferred_torque[slot] : torque[j];
-        force_j += f;
-        torque_j += Vec3{b.torque_j_x[m], b.torque_j_y[m], b.torque_j_z[m]};
-        slot += crossing;
-        slip_work += b.slip_work[m];
-      }
+      for (; m < count; ++m) shear[k0 + m] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
+      add_batch(b, count, first, second, hi, force, torque, deferred_force, deferred_torque,
+                [&slot](int, bool crossing) { return crossing ? slot++ : slot; }, slip_work);
     }
     block_slip_work[blk] = slip_work;
   };
@@ -163,37 +180,10 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
       if constexpr (!Uniform) gather_properties(p, *properties, t.first, t.second, b, count);
       gather_vectors<Periodic>(p, box, deforming, t.first, t.second, history, b, count);
       resolve_batch<Law, Dashpot, Uniform>(b, count, dt, uniform);
-      // Accumulate in list order, as block_pass; a cross pair goes to the slot it was given.
-      int m = 0;
-#ifdef GRAINLAB_VEC3X8
-      for (; m + 8 <= count; m += 8) {
-        __m256d f[8], tj[8];
-        simd::transpose_to_records({_mm512_load_pd(b.force_x + m), _mm512_load_pd(b.force_y + m), _mm512_load_pd(b.force_z + m)}, f);
-        simd::transpose_to_records(
-            {_mm512_load_pd(b.torque_j_x + m), _mm512_load_pd(b.torque_j_y + m), _mm512_load_pd(b.torque_j_z + m)}, tj);
-        for (int q = 0; q < 8; ++q) {
-          shear[t.pair[m + q]] = {b.shear_x[m + q], b.shear_y[m + q], b.shear_z[m + q]};
-          const std::uint32_t i = t.first[m + q], j = t.second[m + q];
-          const bool crossing = j >= hi;
-          force[i] -= Vec3{b.force_x[m + q], b.force_y[m + q], b.force_z[m + q]};
-          torque[i] += Vec3{b.torque_i_x[m + q], b.torque_i_y[m + q], b.torque_i_z[m + q]};
-          simd::add_to_record(crossing ? deferred_force[t.slot[m + q]] : force[j], f[q]);
-          simd::add_to_record(crossing ? deferred_torque[t.slot[m + q]] : torque[j], tj[q]);
-          slip_work += b.slip_work[m + q];
-        }
-      }
-#endif
-      for (; m < count; ++m) {
-        shear[t.pair[m]] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
-        const std::uint32_t i = t.first[m], j = t.second[m];
-        const bool crossing = j >= hi;
-        const Vec3 f{b.force_x[m], b.force_y[m], b.force_z[m]};
-        force[i] -= f;
-        torque[i] += Vec3{b.torque_i_x[m], b.torque_i_y[m], b.torque_i_z[m]};
-        (crossing ? deferred_force[t.slot[m]] : force[j]) += f;
-        (crossing ? deferred_torque[t.slot[m]] : torque[j]) += Vec3{b.torque_j_x[m], b.torque_j_y[m], b.torque_j_z[m]};
-        slip_work += b.slip_work[m];
-      }
+      // As block_pass; a cross pair goes to the slot it was given.
+      for (int m = 0; m < count; ++m) shear[t.pair[m]] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
+      add_batch(b, count, t.first, t.second, hi, force, torque, deferred_force, deferred_torque,
+                [&t](int m, bool) { return t.slot[m]; }, slip_work);
     }
     block_slip_work[blk] = slip_work;
     block_touching[blk] = touching_count;
