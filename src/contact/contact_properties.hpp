@@ -29,6 +29,26 @@ struct ContactProperties {
   double radius_factor = 1.0;     // wall contacts: R* = radius_factor * R_particle
 };
 
+// The contact properties of N contacts, one array per field: what a batch of the pair pass
+// (contact/pair_batch.hpp) or of a wall (walls/wall_forces.cpp) gathers per contact and its
+// vectorised resolution reads back, lane by lane. radius_factor is the wall's own.
+template <int N>
+struct ContactPropertyLanes {
+  double youngs[N], shear_modulus[N], friction[N], beta[N], kn[N], kt[N];
+  void set(int m, const ContactProperties& c) {
+    youngs[m] = c.effective_youngs, shear_modulus[m] = c.effective_shear;
+    friction[m] = c.friction, beta[m] = c.damping_beta;
+    kn[m] = c.normal_stiffness, kt[m] = c.tangential_stiffness;
+  }
+  // Lane m's properties, radius_factor from `base`.
+  ContactProperties get(int m, ContactProperties base = {}) const {
+    base.effective_youngs = youngs[m], base.effective_shear = shear_modulus[m];
+    base.friction = friction[m], base.damping_beta = beta[m];
+    base.normal_stiffness = kn[m], base.tangential_stiffness = kt[m];
+    return base;
+  }
+};
+
 inline double restitution_beta(double restitution) {
   if (restitution >= 1.0) return 0.0;
   const double log_e = std::log(restitution);

@@ -83,9 +83,8 @@ struct alignas(64) PairBatch {
   double torque_i_x[kBatch], torque_i_y[kBatch], torque_i_z[kBatch];
   double torque_j_x[kBatch], torque_j_y[kBatch], torque_j_z[kBatch];
   double slip_work[kBatch];                                     // J, the Coulomb cap's dissipation
-  // The pair's contact properties (ContactProperties fields), one array per field; unused
-  // when every pair has the same properties (one material).
-  double youngs[kBatch], shear_modulus[kBatch], friction[kBatch], beta[kBatch], kn[kBatch], kt[kBatch];
+  // The pairs' contact properties; unused when every pair has the same properties (one material).
+  ContactPropertyLanes<kBatch> properties;
 };
 
 template <class Law, bool Dashpot, bool Uniform>
@@ -97,14 +96,7 @@ void resolve_batch(PairBatch& __restrict b, int count, double dt, const ContactP
         {b.wi_x[m], b.wi_y[m], b.wi_z[m]}, {b.wj_x[m], b.wj_y[m], b.wj_z[m]}, Dashpot ? b.mi[m] : 1.0,
         Dashpot ? b.mj[m] : 1.0, dt, c);
     ContactProperties props = uniform;
-    if constexpr (!Uniform) {
-      props.effective_youngs = b.youngs[m];
-      props.effective_shear = b.shear_modulus[m];
-      props.friction = b.friction[m];
-      props.damping_beta = b.beta[m];
-      props.normal_stiffness = b.kn[m];
-      props.tangential_stiffness = b.kt[m];
-    }
+    if constexpr (!Uniform) props = b.properties.get(m, uniform);
     Vec3 shear{b.shear_x[m], b.shear_y[m], b.shear_z[m]};
     const ContactResult r = resolve_contact<Law, Dashpot>(props, c.geometry, shear, dt);
     // Torques: tau_i = r_i x F_i = -lever_i n x F_j ; tau_j = r_j x F_j = -lever_j n x F_j.
@@ -142,12 +134,7 @@ inline void gather_scalars(const ParticleView& p, const std::uint32_t* __restric
 inline void gather_properties(const ParticleView& p, const ContactPropertyTable& table,
                               const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
                               PairBatch& __restrict b, int count) {
-  for (int m = 0; m < count; ++m) {
-    const ContactProperties& props = table(p.material[first[m]], p.material[second[m]]);
-    b.youngs[m] = props.effective_youngs, b.shear_modulus[m] = props.effective_shear;
-    b.friction[m] = props.friction, b.beta[m] = props.damping_beta;
-    b.kn[m] = props.normal_stiffness, b.kt[m] = props.tangential_stiffness;
-  }
+  for (int m = 0; m < count; ++m) b.properties.set(m, table(p.material[first[m]], p.material[second[m]]));
 }
 
 // The 3-vectors of pairs [0, count) of a batch whose indices and scalars are gathered: the

@@ -31,8 +31,8 @@ struct alignas(64) WallBatch {
   double wx[kWallBatch], wy[kWallBatch], wz[kWallBatch];     // particle spin
   double radius[kWallBatch], mass[kWallBatch];
   // The contact properties of each candidate's material against the wall (ContactProperties).
-  double youngs[kWallBatch], shear_modulus[kWallBatch], friction[kWallBatch], beta[kWallBatch];
-  double kn[kWallBatch], kt[kWallBatch], radius_factor[kWallBatch];
+  ContactPropertyLanes<kWallBatch> properties;
+  double radius_factor[kWallBatch];
   double shear_x[kWallBatch], shear_y[kWallBatch], shear_z[kWallBatch];  // history in, updated out
   double force_x[kWallBatch], force_y[kWallBatch], force_z[kWallBatch];  // on the particle
   double torque_x[kWallBatch], torque_y[kWallBatch], torque_z[kWallBatch];
@@ -59,13 +59,7 @@ void resolve_wall_batch(WallBatch& __restrict b, int count, const Wall& w, doubl
     const bool touching = in_axial_range && gap_overlap > 0.0;
     const double overlap = touching ? gap_overlap : 0.0;
     const double lever = wall_contact_lever(radius, overlap);  // particle centre to contact point, along -n
-    ContactProperties cp;
-    cp.effective_youngs = b.youngs[m];
-    cp.effective_shear = b.shear_modulus[m];
-    cp.friction = b.friction[m];
-    cp.damping_beta = b.beta[m];
-    cp.normal_stiffness = b.kn[m];
-    cp.tangential_stiffness = b.kt[m];
+    const ContactProperties cp = b.properties.get(m);
     const Vec3 spin{b.wx[m], b.wy[m], b.wz[m]};
     ContactGeometry g;
     g.overlap = overlap;
@@ -116,9 +110,8 @@ void wall_loop(Wall& w, const ContactProperties* props, double dt, Particles& p,
       b.wx[k] = spin.x, b.wy[k] = spin.y, b.wz[k] = spin.z;
       b.radius[k] = p.radius[i], b.mass[k] = p.mass[i];
       const ContactProperties& cp = props[p.material[i]];
-      b.youngs[k] = cp.effective_youngs, b.shear_modulus[k] = cp.effective_shear;
-      b.friction[k] = cp.friction, b.beta[k] = cp.damping_beta;
-      b.kn[k] = cp.normal_stiffness, b.kt[k] = cp.tangential_stiffness, b.radius_factor[k] = cp.radius_factor;
+      b.properties.set(k, cp);
+      b.radius_factor[k] = cp.radius_factor;
       b.shear_x[k] = shear[k].x, b.shear_y[k] = shear[k].y, b.shear_z[k] = shear[k].z;
     }
     resolve_wall_batch<Law, Dashpot, Plane>(b, count, w, dt);
