@@ -103,18 +103,10 @@ void resolve_batch(PairBatch& __restrict b, int count, double dt, const ContactP
     const Vec3 n_cross_f = cross(c.geometry.normal, r.force_on_j);
     const Vec3 torque_i = n_cross_f * (-c.lever_i), torque_j = n_cross_f * (-c.lever_j);
     // Open contact: no force, and its tangential history is dropped (YADE requestErase; LAMMPS touch = 0).
-    b.shear_x[m] = touching ? shear.x : 0.0;
-    b.shear_y[m] = touching ? shear.y : 0.0;
-    b.shear_z[m] = touching ? shear.z : 0.0;
-    b.force_x[m] = touching ? r.force_on_j.x : 0.0;
-    b.force_y[m] = touching ? r.force_on_j.y : 0.0;
-    b.force_z[m] = touching ? r.force_on_j.z : 0.0;
-    b.torque_i_x[m] = touching ? torque_i.x : 0.0;
-    b.torque_i_y[m] = touching ? torque_i.y : 0.0;
-    b.torque_i_z[m] = touching ? torque_i.z : 0.0;
-    b.torque_j_x[m] = touching ? torque_j.x : 0.0;
-    b.torque_j_y[m] = touching ? torque_j.y : 0.0;
-    b.torque_j_z[m] = touching ? torque_j.z : 0.0;
+    store_lane(b.shear_x, b.shear_y, b.shear_z, m, touching ? shear : Vec3{});
+    store_lane(b.force_x, b.force_y, b.force_z, m, touching ? r.force_on_j : Vec3{});
+    store_lane(b.torque_i_x, b.torque_i_y, b.torque_i_z, m, touching ? torque_i : Vec3{});
+    store_lane(b.torque_j_x, b.torque_j_y, b.torque_j_z, m, touching ? torque_j : Vec3{});
     b.slip_work[m] = touching ? r.slip_work : 0.0;
   }
 }

@@ -26,6 +26,9 @@ struct Vec3 {
   friend constexpr bool operator==(const Vec3&, const Vec3&) = default;
 };
 
+// Lane m of a 3-vector held as three component arrays (the batches of the contact loops).
+inline void store_lane(double* x, double* y, double* z, int m, const Vec3& v) { x[m] = v.x, y[m] = v.y, z[m] = v.z; }
+
 constexpr double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};

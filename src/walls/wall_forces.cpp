@@ -73,15 +73,9 @@ void resolve_wall_batch(WallBatch& __restrict b, int count, const Wall& w, doubl
     const ContactResult r = resolve_contact<Law, Dashpot>(cp, g, shear, dt);
     const Vec3 torque = cross(wp.normal, r.force_on_j) * (-lever);
     // An open contact: no force, and its tangential history is dropped.
-    b.shear_x[m] = touching ? shear.x : 0.0;
-    b.shear_y[m] = touching ? shear.y : 0.0;
-    b.shear_z[m] = touching ? shear.z : 0.0;
-    b.force_x[m] = touching ? r.force_on_j.x : 0.0;
-    b.force_y[m] = touching ? r.force_on_j.y : 0.0;
-    b.force_z[m] = touching ? r.force_on_j.z : 0.0;
-    b.torque_x[m] = touching ? torque.x : 0.0;
-    b.torque_y[m] = touching ? torque.y : 0.0;
-    b.torque_z[m] = touching ? torque.z : 0.0;
+    store_lane(b.shear_x, b.shear_y, b.shear_z, m, touching ? shear : Vec3{});
+    store_lane(b.force_x, b.force_y, b.force_z, m, touching ? r.force_on_j : Vec3{});
+    store_lane(b.torque_x, b.torque_y, b.torque_z, m, touching ? torque : Vec3{});
     b.normal_force[m] = touching ? r.normal_force : 0.0;
     b.stiffness[m] = touching ? r.normal_stiffness : 0.0;
     b.overlap[m] = overlap;
