@@ -13,12 +13,31 @@ endif()
 # (the batched contact loop, contact/pair_forces.cpp); IEEE results are unchanged.
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off -fno-math-errno -fno-trapping-math)
-# The contact loop is vectorised across contacts; with the build machine's vector width
-# (AVX2 / AVX-512) it runs about 1.4x faster than with the x86-64 baseline (SSE2), see
-# docs/performance.md. Turn off for a binary that must run on other machines.
-option(GRAINLAB_NATIVE "Compile for the build machine's instruction set (-march=native)" ON)
+# Instruction sets. The default build runs on any x86-64-v2 CPU (SSE4.2, 2009 on) and carries
+# the hot loops (pair pass, wall pass, integrator, neighbour scan) once more for AVX2 (x86-64-v3)
+# and once for AVX-512 (x86-64-v4), chosen at run time from what the CPU has
+# (util/foreach_simd_level.hpp, util/simd_level.hpp; GRAINLAB_SIMD=baseline|avx2|avx512 forces
+# one). Every level gives the same bits. GRAINLAB_NATIVE compiles everything for the build
+# machine instead (-march=native): a binary for that machine only, which dies with an illegal
+# instruction on an older CPU (a cluster's compute nodes, often).
+option(GRAINLAB_NATIVE "Compile for the build machine's instruction set (-march=native) instead of x86-64-v2" OFF)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(GRAINLAB_X86_64 ON)
+endif()
 if(GRAINLAB_NATIVE)
   add_compile_options(-march=native)
+elseif(GRAINLAB_X86_64)
+  add_compile_options(-march=x86-64-v2)
+endif()
+# The upper levels use GCC's target pragmas; other compilers (clang's fuzzing build) and other
+# CPUs (aarch64: NEON is its baseline) build the baseline level only.
+if(GRAINLAB_X86_64 AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(GRAINLAB_SIMD_MULTILEVEL ON)
+  # No identical code folding: GCC 12's -fipa-icf (on at -O2) merges a level's copy of a
+  # function with another level's when their bodies are the same before vectorisation, target
+  # options aside; the baseline then ran the AVX2 copy of the contact resolution (seen in
+  # `nm`: one address for both).
+  add_compile_options(-fno-ipa-icf)
 endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
@@ -47,8 +66,12 @@ add_library(grainlab_engine
   src/engine/simulation.cpp
   src/engine/time_step_estimate.cpp
   src/engine/model_changes.cpp
+  src/util/simd_level.cpp
 )
 target_include_directories(grainlab_engine PUBLIC src)
+if(GRAINLAB_SIMD_MULTILEVEL)
+  target_compile_definitions(grainlab_engine PUBLIC GRAINLAB_SIMD_MULTILEVEL=1)
+endif()
 target_compile_definitions(grainlab_engine PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}")
 target_link_libraries(grainlab_engine PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX)
 
@@ -198,7 +221,9 @@ if(benchmark_FOUND)
   target_link_libraries(grainlab_micro_benchmarks PRIVATE grainlab_core benchmark::benchmark)
 endif()
 
-# Fuzz targets (libFuzzer, clang): cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DGRAINLAB_FUZZ=ON
+# Fuzz targets (libFuzzer, clang): cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DGRAINLAB_FUZZ=ON.
+# The layers are then instrumented for the fuzzers and the sanitizers, and so is the test suite
+# when it is built too: scripts/ci-hardening.sh builds both at once.
 option(GRAINLAB_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 if(GRAINLAB_FUZZ)
   foreach(layer grainlab_engine grainlab_measure grainlab_io grainlab_lab grainlab_bench)

@@ -20,7 +20,10 @@ from ._grainlab import (  # noqa: F401  (the public API)
     load_state,
     rayleigh_time_step,
     resume,
+    set_simd_level,
+    simd_level,
     standard_workload,
+    supported_simd_levels,
 )
 from .protocol import protocol_from_dict, stage_from_dict, to_toml  # noqa: F401
 from .results import read_series, read_summary  # noqa: F401

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
+#include <optional>
 #include <vector>
 
 
@@ -32,6 +33,7 @@
 #include <algorithm>
 #include <cmath>
 #include "util/interrupt.hpp"
+#include "util/simd_level.hpp"
 
 using namespace grainlab;
 
@@ -173,10 +175,22 @@ struct BenchOptions {
   int threads = 0;
   double skin = WorkloadSettings{}.skin;
   int replicate = 1;  // copies of the periodic packing along each axis
+  std::string simd;   // a SIMD level to force (util/simd_level.hpp); empty: GRAINLAB_SIMD's or the best
 };
 
 // The standard performance workload (bench/README.md): warmup steps, then timed steps.
 int bench(const BenchOptions& o) {
+  if (!o.simd.empty()) {
+    const std::optional<SimdLevel> level = parse_simd_level(o.simd);
+    if (!level)
+      throw ConfigError(fmt::format("--simd {}: not a SIMD level (baseline, avx2 or avx512; this CPU runs: {})", o.simd,
+                                    supported_simd_level_names()));
+    try {
+      set_simd_level(*level);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(fmt::format("--simd {}: {}", o.simd, e.what()));
+    }
+  }
   const SpherePacking packing = replicate_periodic(read_packing(o.packing), o.replicate);
   if (packing.size() == 0) throw ConfigError(fmt::format("{}: the packing holds no particles", o.packing));
   WorkloadSettings ws;
@@ -196,6 +210,7 @@ int bench(const BenchOptions& o) {
   fmt::print("listed_pairs_per_particle: {:.3f}\n", double(r.listed_pairs) / double(r.particles));
   fmt::print("steps:                     {}\n", r.steps);
   fmt::print("threads:                   {}\n", r.threads);
+  fmt::print("simd_level:                {} (this CPU runs: {})\n", simd_level_name(simd_level()), supported_simd_level_names());
   fmt::print("neighbor_rebuilds:         {}\n", r.rebuilds);
   fmt::print("spatial_sorts:             {}\n", r.sorts);
   fmt::print("cross_block_pairs:         {:.3f}\n", r.listed_pairs ? double(r.cross_pairs) / double(r.listed_pairs) : 0.0);
@@ -293,6 +308,8 @@ int main(int argc, char** argv) {
                         "copies of the periodic packing along each axis (K^3 times the particles: sizes beyond the caches)")
       ->capture_default_str()
       ->check(CLI::Range(1, 8));
+  bench_cmd->add_option("--simd", bench_options.simd,
+                        "SIMD level of the hot loops: baseline, avx2 or avx512 (default: GRAINLAB_SIMD, else the best this CPU runs)");
   std::vector<std::string> plot_dirs;
   std::string plot_out;
   auto* plot_cmd = app.add_subcommand("plot", "draw the paper's figures of runs (scripts/plot_run.py)");
@@ -360,6 +377,12 @@ int main(int argc, char** argv) {
   install_interrupt_handlers();
   bool scene_run = false;
   try {
+    // A bad GRAINLAB_SIMD is refused before any work (util/simd_level.hpp).
+    try {
+      apply_simd_level_from_environment();
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what());
+    }
     if (run->parsed()) {
       scene_run = !is_protocol(file);
       return scene_run ? run_scene(file, out_dir, overwrite) : run_protocol(file, out_dir, overwrite, trial_cache);

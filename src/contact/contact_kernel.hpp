@@ -40,7 +40,7 @@ struct ContactResult {
 //
 // Branch-free (selects instead of ifs), so that a loop over a batch of contacts vectorises
 // (contact/pair_forces.cpp); the results are those of the branching form exactly.
-inline void rotate_into_tangent_plane(Vec3& shear_force, const Vec3& normal, double twist_angle) {
+[[gnu::always_inline]] inline void rotate_into_tangent_plane(Vec3& shear_force, const Vec3& normal, double twist_angle) {
   const double magnitude2 = norm2(shear_force);
   Vec3 f = shear_force + twist_angle * cross(normal, shear_force);
   f -= dot(f, normal) * normal;
@@ -52,7 +52,7 @@ inline void rotate_into_tangent_plane(Vec3& shear_force, const Vec3& normal, dou
 
 // Normal force: the elastic part plus, optionally, the dashpot.
 template <bool Dashpot>
-inline double contact_normal_force(const ContactProperties& props, const ElasticResponse& el, const ContactGeometry& g) {
+[[gnu::always_inline]] inline double contact_normal_force(const ContactProperties& props, const ElasticResponse& el, const ContactGeometry& g) {
   if constexpr (Dashpot) {
     const double normal_speed = dot(g.relative_velocity, g.normal);  // < 0 while approaching
     // F_d = -eta v_n with eta = -factor * beta * sqrt(k m*) (beta < 0): repulsive while approaching.
@@ -67,7 +67,7 @@ inline double contact_normal_force(const ContactProperties& props, const Elastic
 // Incremental tangential force with Coulomb cap, PFC/YADE form (docs/physics.md §1.4 (A)):
 //   F_s <- rotate(F_s) - k_t v_t dt ;  if |F_s| > mu F_n : F_s <- mu F_n F_s/|F_s|.
 template <class Law, bool Dashpot>
-inline ContactResult resolve_contact(const ContactProperties& props, const ContactGeometry& g, Vec3& shear_force,
+[[gnu::always_inline]] inline ContactResult resolve_contact(const ContactProperties& props, const ContactGeometry& g, Vec3& shear_force,
                                      double dt) {
   const ElasticResponse el = Law::elastic(props, g.effective_radius, g.overlap);
   const double normal_speed = dot(g.relative_velocity, g.normal);  // < 0 while approaching

@@ -16,7 +16,7 @@ struct ElasticResponse {
 };
 
 struct HertzMindlin {
-  static ElasticResponse elastic(const ContactProperties& c, double effective_radius, double overlap) {
+  [[gnu::always_inline]] static ElasticResponse elastic(const ContactProperties& c, double effective_radius, double overlap) {
     const double contact_radius = std::sqrt(effective_radius * overlap);        // a = sqrt(R* delta)
     ElasticResponse r;
     r.normal_force = (4.0 / 3.0) * c.effective_youngs * contact_radius * overlap;  // F_n = 4/3 E* sqrt(R*) delta^{3/2}
@@ -34,7 +34,7 @@ struct HertzMindlin {
 
 // Linear spring (PFC `linear`, LAMMPS hooke): F_n = k_n delta, constant k_t.
 struct LinearSpring {
-  static ElasticResponse elastic(const ContactProperties& c, double /*effective_radius*/, double overlap) {
+  [[gnu::always_inline]] static ElasticResponse elastic(const ContactProperties& c, double /*effective_radius*/, double overlap) {
     ElasticResponse r;
     r.normal_force = c.normal_stiffness * overlap;
     r.normal_stiffness = c.normal_stiffness;

@@ -8,13 +8,9 @@
 // vector with the same roundings (contact_kinematics), so a pair is picked exactly when the
 // law would give it a force. An open pair contributes exact zeros, which skipping leaves out
 // of no sum, and its tangential history is dropped here as the law drops it: the results are
-// the same bits either way.
+// the same bits either way. The picking itself is a kernel (contact/touching_pairs-inl.hpp).
 #include <cstdint>
 
-#include "contact/pair_batch.hpp"
-#include "geometry/periodic_box.hpp"
-#include "geometry/vec3.hpp"
-#include "geometry/vec3x8.hpp"
 
 namespace grainlab {
 
@@ -25,78 +21,5 @@ struct TouchingPairs {
   std::uint32_t pair[Capacity], first[Capacity], second[Capacity], slot[Capacity];
   int count = 0;
 };
-
-// Tests the listed pairs k0 .. k0 + n - 1 (n <= 8; members first[k0 + q], second[k0 + q]),
-// appends the touching ones to `out` (room for 8 more is the caller's), zeroes the history
-// shear[k] of the open ones, and returns `slot` advanced past the chunk's cross pairs
-// (second member >= block_end).
-template <bool Periodic, int Capacity>
-inline std::uint32_t select_touching(const pair_batch::ParticleView& p, const PeriodicBox& box,
-                                     const std::uint32_t* __restrict first,
-                                     const std::uint32_t* __restrict second, std::uint32_t k0, int n,
-                                     std::uint32_t block_end, std::uint32_t slot, Vec3* __restrict shear,
-                                     TouchingPairs<Capacity>& out) {
-#if defined(GRAINLAB_VEC3X8) && defined(__BMI2__)
-  if (n == 8) {
-    const __m256i fi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(first + k0));
-    const __m256i si = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second + k0));
-    const std::uint32_t* i8 = first + k0;
-    const std::uint32_t* j8 = second + k0;
-    const simd::Components8 xi = simd::load_transpose(p.position, i8), xj = simd::load_transpose(p.position, j8);
-    simd::Components8 l{_mm512_sub_pd(xj.x, xi.x), _mm512_sub_pd(xj.y, xi.y), _mm512_sub_pd(xj.z, xi.z)};
-    if constexpr (Periodic) l = simd::minimum_image(box, l);
-    // norm2 as Vec3's dot: (x x + y y) + z z, one rounding each.
-    const __m512d distance2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(l.x, l.x), _mm512_mul_pd(l.y, l.y)),
-                                            _mm512_mul_pd(l.z, l.z));
-    const __m512d contact_distance =
-        _mm512_add_pd(_mm512_setr_pd(p.radius[i8[0]], p.radius[i8[1]], p.radius[i8[2]], p.radius[i8[3]], p.radius[i8[4]],
-                                     p.radius[i8[5]], p.radius[i8[6]], p.radius[i8[7]]),
-                      _mm512_setr_pd(p.radius[j8[0]], p.radius[j8[1]], p.radius[j8[2]], p.radius[j8[3]], p.radius[j8[4]],
-                                     p.radius[j8[5]], p.radius[j8[6]], p.radius[j8[7]]));
-    const __mmask8 touching =
-        _mm512_cmp_pd_mask(distance2, _mm512_mul_pd(contact_distance, contact_distance), _CMP_LT_OQ);
-    const __mmask8 crossing = _mm256_cmpge_epu32_mask(si, _mm256_set1_epi32(static_cast<int>(block_end)));
-    // Slot of lane q: `slot` plus the cross pairs in lanes below q (an inclusive prefix sum of
-    // the crossing bits, less the lane's own).
-    const __m256i own = _mm256_maskz_mov_epi32(crossing, _mm256_set1_epi32(1));
-    __m256i below = own;
-    below = _mm256_add_epi32(below, _mm256_maskz_permutexvar_epi32(0xFE, _mm256_setr_epi32(0, 0, 1, 2, 3, 4, 5, 6), below));
-    below = _mm256_add_epi32(below, _mm256_maskz_permutexvar_epi32(0xFC, _mm256_setr_epi32(0, 0, 0, 1, 2, 3, 4, 5), below));
-    below = _mm256_add_epi32(below, _mm256_maskz_permutexvar_epi32(0xF0, _mm256_setr_epi32(0, 0, 0, 0, 0, 1, 2, 3), below));
-    const __m256i slots = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(slot)), _mm256_sub_epi32(below, own));
-    // Pack the touching lanes (register compress, then a plain store: the memory form is
-    // microcoded on AMD Zen 4).
-    const int c = out.count;
-    const __m256i lane = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k0)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out.pair + c), _mm256_maskz_compress_epi32(touching, lane));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out.first + c), _mm256_maskz_compress_epi32(touching, fi));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out.second + c), _mm256_maskz_compress_epi32(touching, si));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out.slot + c), _mm256_maskz_compress_epi32(touching, slots));
-    out.count = c + __builtin_popcount(touching);
-    // The open pairs' histories to zero: record q is doubles 3q .. 3q + 2 of the eight.
-    const std::uint32_t open_records = _pdep_u32(static_cast<std::uint32_t>(static_cast<__mmask8>(~touching)), 0x249249u);
-    const std::uint32_t open_doubles = open_records | (open_records << 1) | (open_records << 2);
-    double* h = &shear[k0].x;
-    const __m512d zero = _mm512_setzero_pd();
-    _mm512_mask_storeu_pd(h, static_cast<__mmask8>(open_doubles), zero);
-    _mm512_mask_storeu_pd(h + 8, static_cast<__mmask8>(open_doubles >> 8), zero);
-    _mm512_mask_storeu_pd(h + 16, static_cast<__mmask8>(open_doubles >> 16), zero);
-    return slot + static_cast<std::uint32_t>(__builtin_popcount(crossing));
-  }
-#endif
-  // A last chunk of fewer than eight pairs, or no AVX-512: one pair at a time.
-  for (int q = 0; q < n; ++q) {
-    const std::uint32_t k = k0 + static_cast<std::uint32_t>(q), i = first[k], j = second[k];
-    const Vec3 l = pair_batch::branch_vector<Periodic>(p, i, j, box);
-    const double contact_distance = p.radius[i] + p.radius[j];
-    const bool touching = norm2(l) < contact_distance * contact_distance;
-    const int c = out.count;  // written always, kept when touching (no branch on the test)
-    out.pair[c] = k, out.first[c] = i, out.second[c] = j, out.slot[c] = slot;
-    out.count = c + touching;
-    if (!touching) shear[k] = Vec3{};
-    slot += j >= block_end;
-  }
-  return slot;
-}
 
 }  // namespace grainlab

@@ -5,11 +5,24 @@
 #include "util/parallel.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
+// The scan of a run of cells, one copy per SIMD level (geometry/cell_scan-inl.hpp).
+#define GRAINLAB_SIMD_KERNELS "geometry/cell_scan-inl.hpp"
+#include "util/foreach_simd_level.hpp"
+
 namespace grainlab {
+
+namespace {
+// scan_cell_run at the active SIMD level.
+std::uint32_t scan_run(const CellOrderedCloud& cloud, std::uint32_t begin, std::uint32_t end, const Vec3& x_i,
+                       double radius_i, double skin, const PeriodicBox* box, std::uint32_t* out) {
+  GRAINLAB_SIMD_DISPATCH(scan_cell_run(cloud, begin, end, x_i, radius_i, skin, box, out));
+}
+}  // namespace
 
 void NeighborList::build(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin_distance,
                          int threads) {
@@ -162,7 +175,7 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
         if (found.size() < candidates + kScanSlack) found.resize(candidates + kScanSlack);
         std::uint32_t count = 0;
         for (const Run& r : runs)
-          count += scan_cell_run(cloud, r.begin, r.end, xi, radius[i], skin_of_list, cell_box, found.data() + count);
+          count += scan_run(cloud, r.begin, r.end, xi, radius[i], skin_of_list, cell_box, found.data() + count);
         for (std::uint32_t k = 0; k < count; ++k) {
           const std::uint32_t j = found[k];
           if (repeated_cells && j <= i) continue;

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "bench/standard_workload.hpp"
 #include "engine/contact_view.hpp"
@@ -15,6 +17,7 @@
 #include "io/scene_loader.hpp"
 #include "io/state_file.hpp"
 #include "python/bindings.hpp"
+#include "util/simd_level.hpp"
 
 namespace grainlab::python {
 
@@ -436,6 +439,21 @@ void bind_engine(py::module_& m) {
       "The model of `grainlab bench` (docs/performance.md), initialised: for timing the Python loop against it");
   m.def("rayleigh_time_step", &rayleigh_time_step, py::arg("radius"), py::arg("density"), py::arg("shear_modulus"),
         py::arg("poisson_ratio"), "Rayleigh critical time step of a sphere, s");
+  // The SIMD level of the hot loops (util/simd_level.hpp; every level gives the same bits).
+  m.def("simd_level", [] { return std::string(simd_level_name(simd_level())); },
+        "The SIMD level the hot loops run at: 'baseline', 'avx2' or 'avx512'");
+  m.def("supported_simd_levels", [] {
+    std::vector<std::string> names;
+    for (const SimdLevel level : supported_simd_levels()) names.emplace_back(simd_level_name(level));
+    return names;
+  }, "The SIMD levels this CPU and build run, lowest first");
+  m.def("set_simd_level", [](const std::string& name) {
+    const std::optional<SimdLevel> level = parse_simd_level(name);
+    if (!level)
+      throw std::invalid_argument("'" + name + "' is not a SIMD level (baseline, avx2 or avx512; this CPU runs: " +
+                                  supported_simd_level_names() + ")");
+    set_simd_level(*level);  // std::invalid_argument (ValueError) for a level this CPU lacks
+  }, py::arg("level"), "Forces a SIMD level for the process (as GRAINLAB_SIMD does); ValueError if unknown or unavailable");
 }
 
 }  // namespace grainlab::python

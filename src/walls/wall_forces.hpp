@@ -20,13 +20,13 @@ struct WallContactGeometry {
   double gap;
 };
 // A plane through `point` with unit `normal` (towards the particles), moving along it.
-inline WallContactGeometry plane_contact_geometry(const Vec3& point, const Vec3& normal, double normal_velocity,
+[[gnu::always_inline]] inline WallContactGeometry plane_contact_geometry(const Vec3& point, const Vec3& normal, double normal_velocity,
                                                   const Vec3& x) {
   return {normal, normal * normal_velocity, dot(x - point, normal)};
 }
 // The inside of a cylinder about the z-parallel axis through (axis_x, axis_y), radius growing at
 // radius_rate; the axial range is the caller's.
-inline WallContactGeometry cylinder_contact_geometry(double axis_x, double axis_y, double radius, double radius_rate,
+[[gnu::always_inline]] inline WallContactGeometry cylinder_contact_geometry(double axis_x, double axis_y, double radius, double radius_rate,
                                                      const Vec3& x) {
   const double dx = x.x - axis_x, dy = x.y - axis_y;
   const double rho = std::sqrt(dx * dx + dy * dy);
@@ -40,7 +40,7 @@ inline WallContactGeometry wall_contact_geometry(const Wall& w, const Vec3& x) {
 
 // Distance from the particle centre to the contact point, along -normal: the middle of the
 // overlap, R - delta/2 (as for two spheres, docs/physics.md §1.1).
-inline double wall_contact_lever(double radius, double overlap) { return radius - 0.5 * overlap; }
+[[gnu::always_inline]] inline double wall_contact_lever(double radius, double overlap) { return radius - 0.5 * overlap; }
 
 // Contact forces between one wall and its candidate particles (docs/physics.md §10 step 3), added
 // to particles.force/torque; the wall's force, stiffness and contact records are refreshed.

@@ -257,3 +257,36 @@ def test_periodic_cell_carries_particles_with_its_velocity_gradient():
     assert sim.velocity_gradient == pytest.approx((200.0, -100.0, 50.0))
     assert hi[0] - lo[0] == pytest.approx(edge * (1 + 1e-7 * 200.0) ** 1000, rel=1e-12)
     assert sim.friction_dissipation == 0.0
+
+
+def test_every_simd_level_gives_the_same_bits_and_an_unavailable_one_is_refused():
+    """The SIMD level from Python (util/simd_level.hpp): each level the CPU runs gives the
+    same trajectory, bit for bit, on a small sheared cloud; unknown or unavailable levels raise."""
+    levels = grainlab.supported_simd_levels()
+    assert levels[0] == "baseline" and grainlab.simd_level() in levels
+    before = grainlab.simd_level()
+
+    def run(level):
+        grainlab.set_simd_level(level)
+        sim = grainlab.Simulation()
+        sim.add_material("grain", density=RHO, shear_modulus=G, poisson_ratio=NU, friction=0.3)
+        rng = np.random.default_rng(3)
+        for k in range(300):  # a 10 x 10 x 3 lattice, touching, with random velocities
+            x = (2.0e-4 * (k % 10), 2.0e-4 * ((k // 10) % 10), 2.0e-4 * (k // 100))
+            sim.add_sphere(x, 1.01e-4, velocity=tuple(rng.uniform(-0.5, 0.5, 3)))
+        sim.time_step = 1e-8
+        sim.skin = 1e-5
+        sim.initialize()
+        sim.advance(400)
+        return sim.positions.copy(), sim.velocities.copy(), sim.forces.copy()
+
+    try:
+        reference = run("baseline")
+        for level in levels[1:]:
+            for a, b in zip(reference, run(level)):
+                np.testing.assert_array_equal(a, b)
+        for bad in ("sse9", "avx512") if "avx512" not in levels else ("sse9",):
+            with pytest.raises(ValueError, match="baseline"):
+                grainlab.set_simd_level(bad)
+    finally:
+        grainlab.set_simd_level(before)

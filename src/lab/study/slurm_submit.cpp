@@ -80,9 +80,16 @@ if [ "$code" -eq 3 ] && [ -n "${{SLURM_JOB_ID:-}}" ]; then
   restarts=${{SLURM_RESTART_COUNT:-0}}
   if [ "$restarts" -lt {} ]; then
     echo "grainlab: $job stopped at its checkpoint; requeued to resume (restart $((restarts + 1)) of at most {})"
-    scontrol requeue "$SLURM_JOB_ID" && exit 0
+    # An array task by its array and task ids: one task's SLURM_JOB_ID is the array's own id,
+    # which scontrol takes for every task of the array (sbatch(1), "JOB ARRAY SUPPORT").
+    self_id=$SLURM_JOB_ID
+    [ -n "${{SLURM_ARRAY_TASK_ID:-}}" ] && self_id=${{SLURM_ARRAY_JOB_ID}}_${{SLURM_ARRAY_TASK_ID}}
+    scontrol requeue "$self_id" && exit 0
   fi
-  echo "grainlab: $job stopped at its checkpoint and is not requeued ($restarts restarts, at most {})" >&2
+  # Said in the job's log too, where `grainlab study DIR --status` reads its last line.
+  message="grainlab: $job stopped at its checkpoint and is not requeued: its $restarts restarts (max_restarts = {}) are used up; give it more time (--time-limit) or restarts (--max-restarts) and resubmit with --slurm --resume"
+  echo "$message" >&2
+  echo "$message" >>"$study/logs/$job.log"
 fi
 exit "$code"
 )SH",

@@ -1,35 +1,21 @@
-#pragma once
-// Eight particles' 3-vectors in three 8-wide registers, one per component (AVX-512): moved in
-// from arrays of Vec3 (24 bytes apart) and back, and the periodic cell's minimum image on them.
-// The pair loop (contact/pair_forces.cpp) gathers its partners' records and scatters their
-// forces this way, and the integrator (integrate/leapfrog.cpp) updates eight consecutive
-// particles at once. Each record is read or updated with one masked 256-bit access and the
-// eight are transposed with shuffles, in place of 24 scalar loads or read-modify-write
-// triples: the scheme of GROMACS's SIMD layer (gatherLoadTranspose / transposeScatterIncr).
+// Kernel file (util/foreach_simd_level.hpp): included inside the AVX-512 level's namespace only.
+// Eight particles' 3-vectors in three 8-wide registers, one per component: moved in from arrays
+// of Vec3 (24 bytes apart) and back, and the periodic cell's minimum image on them. The pair loop
+// (contact/pair_batch-inl.hpp) gathers its partners' records and scatters their forces this way,
+// and the integrator (integrate/leapfrog-inl.hpp) updates eight consecutive particles at once.
+// Each record is read or updated with one masked 256-bit access and the eight are transposed
+// with shuffles, in place of 24 scalar loads or read-modify-write triples: the scheme of
+// GROMACS's SIMD layer (gatherLoadTranspose / transposeScatterIncr).
 //
 // The arithmetic is the scalar code's, lane by lane (one rounding per operation, no fused
 // multiply-add): results are bit-identical to the scalar paths, which remain for the
-// remainders and for instruction sets without AVX-512.
-#include <cstdint>
-
-#include "geometry/periodic_box.hpp"
-#include "geometry/vec3.hpp"
-
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#define GRAINLAB_VEC3X8 1
-// GCC 12 warns inside its own AVX-512 intrinsics that their undefined pass-through operand may
-// be used uninitialised (GCC bug 105593, fixed in GCC 13): a false positive.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include <immintrin.h>
-#pragma GCC diagnostic pop
-#else
-#include <immintrin.h>
+// remainders and for the other levels.
+#if GRAINLAB_SIMD_LEVEL != 2
+#error "geometry/vec3x8-inl.hpp is the AVX-512 level's"
 #endif
 
-namespace grainlab::simd {
+namespace simd {
+
 
 // x, y, z of eight records, lane q from record q.
 struct Components8 {
@@ -118,6 +104,4 @@ inline Components8 minimum_image(const PeriodicBox& box, Components8 d) {
   return d;
 }
 
-}  // namespace grainlab::simd
-
-#endif
+}  // namespace simd

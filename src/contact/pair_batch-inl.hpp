@@ -1,0 +1,125 @@
+// Kernel file (util/foreach_simd_level.hpp), one copy per SIMD level: the gathers that fill a
+// pair batch (contact/pair_batch.hpp) from the particle arrays, and the vectorised resolution
+// of its contacts by the one contact kernel. Included by contact/pair_forces-inl.hpp.
+
+using namespace ::grainlab::pair_batch;  // the batch, its geometry and ParticleView
+
+template <class Law, bool Dashpot, bool Uniform>
+void resolve_batch(PairBatch& __restrict b, int count, double dt, const ContactProperties& uniform) {
+  for (int m = 0; m < count; ++m) {
+    PairKinematics c;
+    const bool touching = contact_kinematics(
+        {b.branch_x[m], b.branch_y[m], b.branch_z[m]}, b.ri[m], b.rj[m], {b.dv_x[m], b.dv_y[m], b.dv_z[m]},
+        {b.wi_x[m], b.wi_y[m], b.wi_z[m]}, {b.wj_x[m], b.wj_y[m], b.wj_z[m]}, Dashpot ? b.mi[m] : 1.0,
+        Dashpot ? b.mj[m] : 1.0, dt, c);
+    ContactProperties props = uniform;
+    if constexpr (!Uniform) props = b.properties.get(m, uniform);
+    Vec3 shear{b.shear_x[m], b.shear_y[m], b.shear_z[m]};
+    const ContactResult r = resolve_contact<Law, Dashpot>(props, c.geometry, shear, dt);
+    // Torques: tau_i = r_i x F_i = -lever_i n x F_j ; tau_j = r_j x F_j = -lever_j n x F_j.
+    const Vec3 n_cross_f = cross(c.geometry.normal, r.force_on_j);
+    const Vec3 torque_i = n_cross_f * (-c.lever_i), torque_j = n_cross_f * (-c.lever_j);
+    // Open contact: no force, and its tangential history is dropped (YADE requestErase; LAMMPS touch = 0).
+    store_lane(b.shear_x, b.shear_y, b.shear_z, m, touching ? shear : Vec3{});
+    store_lane(b.force_x, b.force_y, b.force_z, m, touching ? r.force_on_j : Vec3{});
+    store_lane(b.torque_i_x, b.torque_i_y, b.torque_i_z, m, touching ? torque_i : Vec3{});
+    store_lane(b.torque_j_x, b.torque_j_y, b.torque_j_z, m, touching ? torque_j : Vec3{});
+    b.slip_work[m] = touching ? r.slip_work : 0.0;
+  }
+}
+
+// The radii (and with a dashpot the masses) of pairs [0, count) whose indices are gathered.
+template <bool Dashpot>
+inline void gather_scalars(const ParticleView& p, const std::uint32_t* __restrict first,
+                           const std::uint32_t* __restrict second, PairBatch& __restrict b, int count) {
+  for (int m = 0; m < count; ++m) {
+    b.ri[m] = p.radius[first[m]], b.rj[m] = p.radius[second[m]];
+    if constexpr (Dashpot) b.mi[m] = p.mass[first[m]], b.mj[m] = p.mass[second[m]];
+  }
+}
+
+// The contact properties of pairs [0, count) of a batch whose indices are gathered (more than
+// one material).
+inline void gather_properties(const ParticleView& p, const ContactPropertyTable& table,
+                              const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
+                              PairBatch& __restrict b, int count) {
+  for (int m = 0; m < count; ++m) b.properties.set(m, table(p.material[first[m]], p.material[second[m]]));
+}
+
+// The 3-vectors of pairs [0, count) of a batch whose indices and scalars are gathered: the
+// branch vectors (minimum image), the velocity differences (plus the cell's flow), both spins,
+// and the tangential histories `shear[0, count)`. Eight pairs at a time by record transposes
+// at the AVX-512 level, four at the AVX2 level (geometry/vec3x8-inl.hpp, vec3x4-inl.hpp; the
+// same operations lane by lane, so the same values), the rest one by one.
+template <bool Periodic>
+inline void gather_vectors(const ParticleView& p, const PeriodicBox& box, bool deforming,
+                           const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
+                           const Vec3* __restrict shear, PairBatch& __restrict b, int count) {
+  int m = 0;
+#if GRAINLAB_SIMD_LEVEL == 2
+  for (; m + 8 <= count; m += 8) {
+    const simd::Components8 xi = simd::load_transpose(p.position, first + m);
+    const simd::Components8 xj = simd::load_transpose(p.position, second + m);
+    simd::Components8 l{_mm512_sub_pd(xj.x, xi.x), _mm512_sub_pd(xj.y, xi.y), _mm512_sub_pd(xj.z, xi.z)};
+    if constexpr (Periodic) l = simd::minimum_image(box, l);
+    _mm512_store_pd(b.branch_x + m, l.x), _mm512_store_pd(b.branch_y + m, l.y), _mm512_store_pd(b.branch_z + m, l.z);
+    const simd::Components8 vi = simd::load_transpose(p.velocity, first + m);
+    const simd::Components8 vj = simd::load_transpose(p.velocity, second + m);
+    __m512d dv[3] = {_mm512_sub_pd(vj.x, vi.x), _mm512_sub_pd(vj.y, vi.y), _mm512_sub_pd(vj.z, vi.z)};
+    if constexpr (Periodic)
+      if (deforming)  // + L l, PeriodicBox::flow_velocity
+        for (int a = 0; a < 3; ++a) {
+          const __m512d la = a == 0 ? l.x : (a == 1 ? l.y : l.z);
+          dv[a] = _mm512_add_pd(dv[a], _mm512_mul_pd(_mm512_set1_pd(box.velocity_gradient[a]), la));
+        }
+    _mm512_store_pd(b.dv_x + m, dv[0]), _mm512_store_pd(b.dv_y + m, dv[1]), _mm512_store_pd(b.dv_z + m, dv[2]);
+    const simd::Components8 wi = simd::load_transpose(p.spin, first + m);
+    const simd::Components8 wj = simd::load_transpose(p.spin, second + m);
+    _mm512_store_pd(b.wi_x + m, wi.x), _mm512_store_pd(b.wi_y + m, wi.y), _mm512_store_pd(b.wi_z + m, wi.z);
+    _mm512_store_pd(b.wj_x + m, wj.x), _mm512_store_pd(b.wj_y + m, wj.y), _mm512_store_pd(b.wj_z + m, wj.z);
+    const simd::Components8 s = simd::load_consecutive(shear + m);
+    _mm512_store_pd(b.shear_x + m, s.x), _mm512_store_pd(b.shear_y + m, s.y), _mm512_store_pd(b.shear_z + m, s.z);
+  }
+#elif GRAINLAB_SIMD_LEVEL == 1
+  for (; m + 4 <= count; m += 4) {
+    const simd::Components4 xi = simd::load_transpose(p.position, first + m);
+    const simd::Components4 xj = simd::load_transpose(p.position, second + m);
+    simd::Components4 l{_mm256_sub_pd(xj.x, xi.x), _mm256_sub_pd(xj.y, xi.y), _mm256_sub_pd(xj.z, xi.z)};
+    if constexpr (Periodic) l = simd::minimum_image(box, l);
+    _mm256_store_pd(b.branch_x + m, l.x), _mm256_store_pd(b.branch_y + m, l.y), _mm256_store_pd(b.branch_z + m, l.z);
+    const simd::Components4 vi = simd::load_transpose(p.velocity, first + m);
+    const simd::Components4 vj = simd::load_transpose(p.velocity, second + m);
+    __m256d dv[3] = {_mm256_sub_pd(vj.x, vi.x), _mm256_sub_pd(vj.y, vi.y), _mm256_sub_pd(vj.z, vi.z)};
+    if constexpr (Periodic)
+      if (deforming)  // + L l, PeriodicBox::flow_velocity
+        for (int a = 0; a < 3; ++a) {
+          const __m256d la = a == 0 ? l.x : (a == 1 ? l.y : l.z);
+          dv[a] = _mm256_add_pd(dv[a], _mm256_mul_pd(_mm256_set1_pd(box.velocity_gradient[a]), la));
+        }
+    _mm256_store_pd(b.dv_x + m, dv[0]), _mm256_store_pd(b.dv_y + m, dv[1]), _mm256_store_pd(b.dv_z + m, dv[2]);
+    const simd::Components4 wi = simd::load_transpose(p.spin, first + m);
+    const simd::Components4 wj = simd::load_transpose(p.spin, second + m);
+    _mm256_store_pd(b.wi_x + m, wi.x), _mm256_store_pd(b.wi_y + m, wi.y), _mm256_store_pd(b.wi_z + m, wi.z);
+    _mm256_store_pd(b.wj_x + m, wj.x), _mm256_store_pd(b.wj_y + m, wj.y), _mm256_store_pd(b.wj_z + m, wj.z);
+    const simd::Components4 s = simd::load_consecutive(shear + m);
+    _mm256_store_pd(b.shear_x + m, s.x), _mm256_store_pd(b.shear_y + m, s.y), _mm256_store_pd(b.shear_z + m, s.z);
+  }
+#endif
+  for (; m < count; ++m) {
+    const std::uint32_t i = first[m], j = second[m];
+    const Vec3 l = branch_vector<Periodic>(p, i, j, box);
+    b.branch_x[m] = l.x, b.branch_y[m] = l.y, b.branch_z[m] = l.z;
+    Vec3 dv = p.velocity[j] - p.velocity[i];
+    // Velocities are relative to the cell's homogeneous flow: add the flow's L l
+    // (docs/physics.md §13.1). A fixed cell skips it (results as without the term).
+    if constexpr (Periodic)
+      if (deforming) dv += box.flow_velocity(l);
+    b.dv_x[m] = dv.x, b.dv_y[m] = dv.y, b.dv_z[m] = dv.z;
+    const Vec3 wi = p.spin[i], wj = p.spin[j];
+    b.wi_x[m] = wi.x, b.wi_y[m] = wi.y, b.wi_z[m] = wi.z;
+    b.wj_x[m] = wj.x, b.wj_y[m] = wj.y, b.wj_z[m] = wj.z;
+    const Vec3 s = shear[m];
+    b.shear_x[m] = s.x, b.shear_y[m] = s.y, b.shear_z[m] = s.z;
+  }
+}
+
