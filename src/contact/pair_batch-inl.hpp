@@ -56,53 +56,21 @@ inline void gather_vectors(const ParticleView& p, const PeriodicBox& box, bool d
                            const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
                            const Vec3* __restrict shear, PairBatch& __restrict b, int count) {
   int m = 0;
-#if GRAINLAB_SIMD_LEVEL == 2
-  for (; m + 8 <= count; m += 8) {
-    const simd::Components8 xi = simd::load_transpose(p.position, first + m);
-    const simd::Components8 xj = simd::load_transpose(p.position, second + m);
-    simd::Components8 l{_mm512_sub_pd(xj.x, xi.x), _mm512_sub_pd(xj.y, xi.y), _mm512_sub_pd(xj.z, xi.z)};
+#if GRAINLAB_SIMD_LEVEL >= 1
+  for (; m + simd::kLanes <= count; m += simd::kLanes) {
+    simd::Components l = simd::difference(simd::load_transpose(p.position, second + m), simd::load_transpose(p.position, first + m));
     if constexpr (Periodic) l = simd::minimum_image(box, l);
-    _mm512_store_pd(b.branch_x + m, l.x), _mm512_store_pd(b.branch_y + m, l.y), _mm512_store_pd(b.branch_z + m, l.z);
-    const simd::Components8 vi = simd::load_transpose(p.velocity, first + m);
-    const simd::Components8 vj = simd::load_transpose(p.velocity, second + m);
-    __m512d dv[3] = {_mm512_sub_pd(vj.x, vi.x), _mm512_sub_pd(vj.y, vi.y), _mm512_sub_pd(vj.z, vi.z)};
+    simd::store(l, b.branch_x + m, b.branch_y + m, b.branch_z + m);
+    simd::Components dv = simd::difference(simd::load_transpose(p.velocity, second + m), simd::load_transpose(p.velocity, first + m));
     if constexpr (Periodic)
       if (deforming)  // + L l, PeriodicBox::flow_velocity
-        for (int a = 0; a < 3; ++a) {
-          const __m512d la = a == 0 ? l.x : (a == 1 ? l.y : l.z);
-          dv[a] = _mm512_add_pd(dv[a], _mm512_mul_pd(_mm512_set1_pd(box.velocity_gradient[a]), la));
-        }
-    _mm512_store_pd(b.dv_x + m, dv[0]), _mm512_store_pd(b.dv_y + m, dv[1]), _mm512_store_pd(b.dv_z + m, dv[2]);
-    const simd::Components8 wi = simd::load_transpose(p.spin, first + m);
-    const simd::Components8 wj = simd::load_transpose(p.spin, second + m);
-    _mm512_store_pd(b.wi_x + m, wi.x), _mm512_store_pd(b.wi_y + m, wi.y), _mm512_store_pd(b.wi_z + m, wi.z);
-    _mm512_store_pd(b.wj_x + m, wj.x), _mm512_store_pd(b.wj_y + m, wj.y), _mm512_store_pd(b.wj_z + m, wj.z);
-    const simd::Components8 s = simd::load_consecutive(shear + m);
-    _mm512_store_pd(b.shear_x + m, s.x), _mm512_store_pd(b.shear_y + m, s.y), _mm512_store_pd(b.shear_z + m, s.z);
-  }
-#elif GRAINLAB_SIMD_LEVEL == 1
-  for (; m + 4 <= count; m += 4) {
-    const simd::Components4 xi = simd::load_transpose(p.position, first + m);
-    const simd::Components4 xj = simd::load_transpose(p.position, second + m);
-    simd::Components4 l{_mm256_sub_pd(xj.x, xi.x), _mm256_sub_pd(xj.y, xi.y), _mm256_sub_pd(xj.z, xi.z)};
-    if constexpr (Periodic) l = simd::minimum_image(box, l);
-    _mm256_store_pd(b.branch_x + m, l.x), _mm256_store_pd(b.branch_y + m, l.y), _mm256_store_pd(b.branch_z + m, l.z);
-    const simd::Components4 vi = simd::load_transpose(p.velocity, first + m);
-    const simd::Components4 vj = simd::load_transpose(p.velocity, second + m);
-    __m256d dv[3] = {_mm256_sub_pd(vj.x, vi.x), _mm256_sub_pd(vj.y, vi.y), _mm256_sub_pd(vj.z, vi.z)};
-    if constexpr (Periodic)
-      if (deforming)  // + L l, PeriodicBox::flow_velocity
-        for (int a = 0; a < 3; ++a) {
-          const __m256d la = a == 0 ? l.x : (a == 1 ? l.y : l.z);
-          dv[a] = _mm256_add_pd(dv[a], _mm256_mul_pd(_mm256_set1_pd(box.velocity_gradient[a]), la));
-        }
-    _mm256_store_pd(b.dv_x + m, dv[0]), _mm256_store_pd(b.dv_y + m, dv[1]), _mm256_store_pd(b.dv_z + m, dv[2]);
-    const simd::Components4 wi = simd::load_transpose(p.spin, first + m);
-    const simd::Components4 wj = simd::load_transpose(p.spin, second + m);
-    _mm256_store_pd(b.wi_x + m, wi.x), _mm256_store_pd(b.wi_y + m, wi.y), _mm256_store_pd(b.wi_z + m, wi.z);
-    _mm256_store_pd(b.wj_x + m, wj.x), _mm256_store_pd(b.wj_y + m, wj.y), _mm256_store_pd(b.wj_z + m, wj.z);
-    const simd::Components4 s = simd::load_consecutive(shear + m);
-    _mm256_store_pd(b.shear_x + m, s.x), _mm256_store_pd(b.shear_y + m, s.y), _mm256_store_pd(b.shear_z + m, s.z);
+        dv = {simd::add(dv.x, simd::mul(simd::broadcast(box.velocity_gradient.x), l.x)),
+              simd::add(dv.y, simd::mul(simd::broadcast(box.velocity_gradient.y), l.y)),
+              simd::add(dv.z, simd::mul(simd::broadcast(box.velocity_gradient.z), l.z))};
+    simd::store(dv, b.dv_x + m, b.dv_y + m, b.dv_z + m);
+    simd::store(simd::load_transpose(p.spin, first + m), b.wi_x + m, b.wi_y + m, b.wi_z + m);
+    simd::store(simd::load_transpose(p.spin, second + m), b.wj_x + m, b.wj_y + m, b.wj_z + m);
+    simd::store(simd::load_consecutive(shear + m), b.shear_x + m, b.shear_y + m, b.shear_z + m);
   }
 #endif
   for (; m < count; ++m) {

@@ -1,10 +1,6 @@
 // Kernel file (util/foreach_simd_level.hpp), one copy per SIMD level: the pair pass of
 // contact/pair_forces.cpp (gather, resolve and accumulate a block's pairs, in list order).
-#if GRAINLAB_SIMD_LEVEL == 2
-#include "geometry/vec3x8-inl.hpp"
-#elif GRAINLAB_SIMD_LEVEL == 1
-#include "geometry/vec3x4-inl.hpp"
-#endif
+#include "geometry/lanes-inl.hpp"
 #include "contact/pair_batch-inl.hpp"
 #include "contact/touching_pairs-inl.hpp"
 
@@ -131,14 +127,9 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
       // 3. Store the histories; accumulate in list order. A pair whose second member lies in a
       // later block goes to its own slot (the next one: they are numbered in list order).
       int m = 0;
-#if GRAINLAB_SIMD_LEVEL == 2
-      for (; m + 8 <= count; m += 8)
-        simd::store_consecutive({_mm512_load_pd(b.shear_x + m), _mm512_load_pd(b.shear_y + m), _mm512_load_pd(b.shear_z + m)},
-                                shear + k0 + m);
-#elif GRAINLAB_SIMD_LEVEL == 1
-      for (; m + 4 <= count; m += 4)
-        simd::store_consecutive({_mm256_load_pd(b.shear_x + m), _mm256_load_pd(b.shear_y + m), _mm256_load_pd(b.shear_z + m)},
-                                shear + k0 + m);
+#if GRAINLAB_SIMD_LEVEL >= 1
+      for (; m + simd::kLanes <= count; m += simd::kLanes)
+        simd::store_consecutive(simd::load(b.shear_x + m, b.shear_y + m, b.shear_z + m), shear + k0 + m);
 #endif
       for (; m < count; ++m) shear[k0 + m] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
       add_batch(b, count, first, second, hi, force, torque, deferred_force, deferred_torque,

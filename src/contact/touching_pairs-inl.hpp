@@ -18,12 +18,9 @@ inline std::uint32_t select_touching(const pair_batch::ParticleView& p, const Pe
     const __m256i si = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(second + k0));
     const std::uint32_t* i8 = first + k0;
     const std::uint32_t* j8 = second + k0;
-    const simd::Components8 xi = simd::load_transpose(p.position, i8), xj = simd::load_transpose(p.position, j8);
-    simd::Components8 l{_mm512_sub_pd(xj.x, xi.x), _mm512_sub_pd(xj.y, xi.y), _mm512_sub_pd(xj.z, xi.z)};
+    simd::Components l = simd::difference(simd::load_transpose(p.position, j8), simd::load_transpose(p.position, i8));
     if constexpr (Periodic) l = simd::minimum_image(box, l);
-    // norm2 as Vec3's dot: (x x + y y) + z z, one rounding each.
-    const __m512d distance2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(l.x, l.x), _mm512_mul_pd(l.y, l.y)),
-                                            _mm512_mul_pd(l.z, l.z));
+    const __m512d distance2 = simd::norm2(l);
     const __m512d contact_distance =
         _mm512_add_pd(_mm512_setr_pd(p.radius[i8[0]], p.radius[i8[1]], p.radius[i8[2]], p.radius[i8[3]], p.radius[i8[4]],
                                      p.radius[i8[5]], p.radius[i8[6]], p.radius[i8[7]]),
@@ -66,11 +63,9 @@ inline std::uint32_t select_touching(const pair_batch::ParticleView& p, const Pe
     for (int h = 0; h < 8; h += 4) {
       const std::uint32_t* i4 = first + k0 + h;
       const std::uint32_t* j4 = second + k0 + h;
-      const simd::Components4 xi = simd::load_transpose(p.position, i4), xj = simd::load_transpose(p.position, j4);
-      simd::Components4 l{_mm256_sub_pd(xj.x, xi.x), _mm256_sub_pd(xj.y, xi.y), _mm256_sub_pd(xj.z, xi.z)};
+      simd::Components l = simd::difference(simd::load_transpose(p.position, j4), simd::load_transpose(p.position, i4));
       if constexpr (Periodic) l = simd::minimum_image(box, l);
-      const __m256d distance2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(l.x, l.x), _mm256_mul_pd(l.y, l.y)),
-                                              _mm256_mul_pd(l.z, l.z));
+      const __m256d distance2 = simd::norm2(l);
       const __m256d contact_distance =
           _mm256_add_pd(_mm256_setr_pd(p.radius[i4[0]], p.radius[i4[1]], p.radius[i4[2]], p.radius[i4[3]]),
                         _mm256_setr_pd(p.radius[j4[0]], p.radius[j4[1]], p.radius[j4[2]], p.radius[j4[3]]));

@@ -1,10 +1,6 @@
 // Kernel file (util/foreach_simd_level.hpp), one copy per SIMD level: the neighbour search's
-// inner loop (geometry/cell_scan.hpp). Included by geometry/neighbor_list-inl.hpp.
-#if GRAINLAB_SIMD_LEVEL == 2
-#include "geometry/vec3x8-inl.hpp"
-#elif GRAINLAB_SIMD_LEVEL == 1
-#include "geometry/vec3x4-inl.hpp"
-#endif
+// inner loop (geometry/cell_scan.hpp). Compiled per level by geometry/neighbor_list.cpp.
+#include "geometry/lanes-inl.hpp"
 
 // Writes to out[0..) the particles j among entries [begin, end) of `cloud` with
 // |x_j - x_i|^2 < (R_i + R_j + skin)^2 (minimum image in `box` where given), in entry order;
@@ -20,12 +16,11 @@ std::uint32_t scan_cell_run(const CellOrderedCloud& cloud, std::uint32_t begin, 
   for (; e < end; e += 8) {
     const std::uint32_t left = end - e;
     const __mmask8 lanes = left >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << left) - 1u);
-    simd::Components8 d{_mm512_sub_pd(_mm512_maskz_loadu_pd(lanes, cloud.x + e), xi),
+    simd::Components d{_mm512_sub_pd(_mm512_maskz_loadu_pd(lanes, cloud.x + e), xi),
                         _mm512_sub_pd(_mm512_maskz_loadu_pd(lanes, cloud.y + e), yi),
                         _mm512_sub_pd(_mm512_maskz_loadu_pd(lanes, cloud.z + e), zi)};
     if (box) d = simd::minimum_image(*box, d);
-    const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(d.x, d.x), _mm512_mul_pd(d.y, d.y)),
-                                     _mm512_mul_pd(d.z, d.z));
+    const __m512d d2 = simd::norm2(d);
     const __m512d cutoff = _mm512_add_pd(_mm512_add_pd(ri, _mm512_maskz_loadu_pd(lanes, cloud.r + e)), s);
     const __m256i j = _mm256_maskz_loadu_epi32(lanes, cloud.index + e);
     const __mmask8 take = lanes & _mm512_cmp_pd_mask(d2, _mm512_mul_pd(cutoff, cutoff), _CMP_LT_OQ);
@@ -38,13 +33,12 @@ std::uint32_t scan_cell_run(const CellOrderedCloud& cloud, std::uint32_t begin, 
   const __m256d xi = _mm256_set1_pd(x_i.x), yi = _mm256_set1_pd(x_i.y), zi = _mm256_set1_pd(x_i.z);
   const __m256d ri = _mm256_set1_pd(radius_i), s = _mm256_set1_pd(skin);
   for (; e + 4 <= end; e += 4) {
-    simd::Components4 d{_mm256_sub_pd(_mm256_loadu_pd(cloud.x + e), xi), _mm256_sub_pd(_mm256_loadu_pd(cloud.y + e), yi),
+    simd::Components d{_mm256_sub_pd(_mm256_loadu_pd(cloud.x + e), xi), _mm256_sub_pd(_mm256_loadu_pd(cloud.y + e), yi),
                         _mm256_sub_pd(_mm256_loadu_pd(cloud.z + e), zi)};
     if (box) d = simd::minimum_image(*box, d);
-    const __m256d d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(d.x, d.x), _mm256_mul_pd(d.y, d.y)),
-                                     _mm256_mul_pd(d.z, d.z));
+    const __m256d d2 = simd::norm2(d);
     const __m256d cutoff = _mm256_add_pd(_mm256_add_pd(ri, _mm256_loadu_pd(cloud.r + e)), s);
-    const unsigned take = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(cutoff, cutoff), _CMP_LT_OQ)));
+    const unsigned take = simd::less_bits(d2, _mm256_mul_pd(cutoff, cutoff));
     for (unsigned q = 0; q < 4; ++q) {  // written always, kept when taken
       out[count] = cloud.index[e + q];
       count += (take >> q) & 1u;

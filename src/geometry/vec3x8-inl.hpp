@@ -17,8 +17,33 @@
 namespace simd {
 
 
+// The lane vocabulary both SIMD levels share (geometry/vec3x4-inl.hpp has the 4-lane one), so
+// that a kernel is written once for either width: one rounding per operation, no fused
+// multiply-add, the scalar code's order.
+using Lanes = __m512d;
+inline constexpr int kLanes = 8;
+[[gnu::always_inline]] inline Lanes load(const double* aligned) { return _mm512_load_pd(aligned); }
+[[gnu::always_inline]] inline Lanes load_unaligned(const double* p) { return _mm512_loadu_pd(p); }
+[[gnu::always_inline]] inline void store(double* aligned, Lanes v) { _mm512_store_pd(aligned, v); }
+[[gnu::always_inline]] inline Lanes broadcast(double v) { return _mm512_set1_pd(v); }
+[[gnu::always_inline]] inline Lanes add(Lanes a, Lanes b) { return _mm512_add_pd(a, b); }
+[[gnu::always_inline]] inline Lanes sub(Lanes a, Lanes b) { return _mm512_sub_pd(a, b); }
+[[gnu::always_inline]] inline Lanes mul(Lanes a, Lanes b) { return _mm512_mul_pd(a, b); }
+[[gnu::always_inline]] inline Lanes div(Lanes a, Lanes b) { return _mm512_div_pd(a, b); }
+// Bit q set where lane q compares true (ordered: false for NaN).
+[[gnu::always_inline]] inline unsigned less_bits(Lanes a, Lanes b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
+[[gnu::always_inline]] inline unsigned greater_bits(Lanes a, Lanes b) { return _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ); }
+[[gnu::always_inline]] inline unsigned greater_equal_bits(Lanes a, Lanes b) { return _mm512_cmp_pd_mask(a, b, _CMP_GE_OQ); }
+// The integrator's branch-free sign (sign(0) = 0, NaN: +-1), the same bits lane by lane.
+[[gnu::always_inline]] inline Lanes sign(Lanes x) {
+  const __mmask8 nonzero = _mm512_cmp_pd_mask(x, _mm512_setzero_pd(), _CMP_NEQ_UQ);
+  const __m512i sign_bit = _mm512_and_si512(_mm512_castpd_si512(x), _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ull)));
+  const __m512i one = _mm512_maskz_mov_epi64(nonzero, _mm512_set1_epi64(0x3FF0000000000000ll));
+  return _mm512_castsi512_pd(_mm512_or_si512(sign_bit, one));
+}
+
 // x, y, z of eight records, lane q from record q.
-struct Components8 {
+struct Components {
   __m512d x, y, z;
 };
 
@@ -27,7 +52,7 @@ struct Components8 {
 inline __m256d load_record(const Vec3& v) { return _mm256_maskz_loadu_pd(0x7, &v.x); }
 
 // The three components of records base[index[0..7]].
-[[gnu::always_inline]] inline Components8 load_transpose(const Vec3* base, const std::uint32_t* index) {
+[[gnu::always_inline]] inline Components load_transpose(const Vec3* base, const std::uint32_t* index) {
   // a0 = [r0 | r2], a1 = [r1 | r3], a2 = [r4 | r6], a3 = [r5 | r7] (256-bit halves)
   const __m512d a0 = _mm512_insertf64x4(_mm512_castpd256_pd512(load_record(base[index[0]])), load_record(base[index[2]]), 1);
   const __m512d a1 = _mm512_insertf64x4(_mm512_castpd256_pd512(load_record(base[index[1]])), load_record(base[index[3]]), 1);
@@ -41,7 +66,7 @@ inline __m256d load_record(const Vec3& v) { return _mm256_maskz_loadu_pd(0x7, &v
 }
 
 // Eight records (x, y, z, 0) from the three components, record q in out[q].
-inline void transpose_to_records(const Components8& c, __m256d out[8]) {
+inline void transpose_to_records(const Components& c, __m256d out[8]) {
   const __m512d zero = _mm512_setzero_pd();
   const __m512d t0 = _mm512_unpacklo_pd(c.x, c.y);  // [x0 y0 | x2 y2 | x4 y4 | x6 y6]
   const __m512d t1 = _mm512_unpackhi_pd(c.x, c.y);  // [x1 y1 | x3 y3 | x5 y5 | x7 y7]
@@ -65,7 +90,7 @@ inline void subtract_from_record(Vec3& target, __m256d v) {
 }
 
 // The components of eight consecutive records, base[0..7] (24 doubles, three 512-bit loads).
-inline Components8 load_consecutive(const Vec3* base) {
+inline Components load_consecutive(const Vec3* base) {
   const double* d = &base->x;
   const __m512d s0 = _mm512_loadu_pd(d), s1 = _mm512_loadu_pd(d + 8), s2 = _mm512_loadu_pd(d + 16);
   // Component c of record q is double 3q + c: picked from s0, s1 (indices 8..15), then s2.
@@ -78,7 +103,7 @@ inline Components8 load_consecutive(const Vec3* base) {
 }
 
 // base[0..7] = the records of c (the inverse of load_consecutive).
-inline void store_consecutive(const Components8& c, Vec3* base) {
+inline void store_consecutive(const Components& c, Vec3* base) {
   double* d = &base->x;
   // out0 = [x0 y0 z0 x1 y1 z1 x2 y2], out1 = [z2 x3 y3 z3 x4 y4 z4 x5], out2 = [y5 z5 x6 y6 z6 x7 y7 z7]
   const __m512d u0 = _mm512_permutex2var_pd(c.x, _mm512_setr_epi64(0, 8, 0, 1, 9, 0, 2, 10), c.y);
@@ -90,7 +115,7 @@ inline void store_consecutive(const Components8& c, Vec3* base) {
 }
 
 // PeriodicBox::minimum_image lane by lane, as selects.
-inline Components8 minimum_image(const PeriodicBox& box, Components8 d) {
+inline Components minimum_image(const PeriodicBox& box, Components d) {
   __m512d* component[3] = {&d.x, &d.y, &d.z};
   for (int a = 0; a < 3; ++a) {
     if (!box.periodic[a]) continue;

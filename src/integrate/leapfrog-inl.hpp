@@ -1,54 +1,15 @@
 // Kernel file (util/foreach_simd_level.hpp), one copy per SIMD level: the leapfrog update of
 // integrate/leapfrog.cpp, eight particles at a time at the AVX-512 level, four at the AVX2
 // level, one by one otherwise. Each particle's update is its own: the same bits in any grouping.
-#if GRAINLAB_SIMD_LEVEL == 2
-#include "geometry/vec3x8-inl.hpp"
-#elif GRAINLAB_SIMD_LEVEL == 1
-#include "geometry/vec3x4-inl.hpp"
-#endif
+#include "geometry/lanes-inl.hpp"
 
-#if GRAINLAB_SIMD_LEVEL == 2
-// sign and damp of eight lanes, the same bit operations and roundings as above.
-inline __m512d sign8(__m512d x) {
-  const __mmask8 nonzero = _mm512_cmp_pd_mask(x, _mm512_setzero_pd(), _CMP_NEQ_UQ);  // not +-0 (NaN: nonzero)
-  const __m512i sign_bit = _mm512_and_si512(_mm512_castpd_si512(x), _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ull)));
-  const __m512i one = _mm512_maskz_mov_epi64(nonzero, _mm512_set1_epi64(0x3FF0000000000000ll));
-  return _mm512_castsi512_pd(_mm512_or_si512(sign_bit, one));
-}
-inline __m512d damp8(__m512d acceleration, __m512d half_step_velocity, double dt, double alpha) {
-  const __m512d on_step = _mm512_add_pd(half_step_velocity, _mm512_mul_pd(_mm512_set1_pd(0.5 * dt), acceleration));
-  const __m512d factor = _mm512_sub_pd(_mm512_set1_pd(1.0),
-                                       _mm512_mul_pd(_mm512_set1_pd(alpha), sign8(_mm512_mul_pd(acceleration, on_step))));
-  return _mm512_mul_pd(acceleration, factor);
-}
-// lo + (x - lo) stretch (PeriodicBox::affine_image), lane by lane.
-inline simd::Components8 affine_image8(const PeriodicBox& cell, const simd::Components8& x, const Vec3& stretch) {
-  auto axis = [](__m512d c, double lo, double s) {
-    return _mm512_add_pd(_mm512_set1_pd(lo), _mm512_mul_pd(_mm512_sub_pd(c, _mm512_set1_pd(lo)), _mm512_set1_pd(s)));
-  };
-  return {axis(x.x, cell.lo.x, stretch.x), axis(x.y, cell.lo.y, stretch.y), axis(x.z, cell.lo.z, stretch.z)};
-}
-#endif
-
-#if GRAINLAB_SIMD_LEVEL == 1
-// sign and damp of four lanes, the same bit operations and roundings as sign() and damp().
-[[gnu::always_inline]] inline __m256d sign4(__m256d x) {
-  const __m256d nonzero = _mm256_cmp_pd(x, _mm256_setzero_pd(), _CMP_NEQ_UQ);  // not +-0 (NaN: nonzero)
-  return _mm256_or_pd(_mm256_and_pd(x, _mm256_set1_pd(-0.0)), _mm256_and_pd(nonzero, _mm256_set1_pd(1.0)));
-}
-[[gnu::always_inline]] inline __m256d damp4(__m256d acceleration, __m256d half_step_velocity, double dt, double alpha) {
-  const __m256d on_step = _mm256_add_pd(half_step_velocity, _mm256_mul_pd(_mm256_set1_pd(0.5 * dt), acceleration));
-  const __m256d factor = _mm256_sub_pd(_mm256_set1_pd(1.0),
-                                       _mm256_mul_pd(_mm256_set1_pd(alpha), sign4(_mm256_mul_pd(acceleration, on_step))));
-  return _mm256_mul_pd(acceleration, factor);
-}
-// lo + (x - lo) stretch (PeriodicBox::affine_image), lane by lane.
-[[gnu::always_inline]] inline simd::Components4 affine_image4(const PeriodicBox& cell, const simd::Components4& x,
-                                                              const Vec3& stretch) {
-  auto axis = [](__m256d c, double lo, double s) {
-    return _mm256_add_pd(_mm256_set1_pd(lo), _mm256_mul_pd(_mm256_sub_pd(c, _mm256_set1_pd(lo)), _mm256_set1_pd(s)));
-  };
-  return {axis(x.x, cell.lo.x, stretch.x), axis(x.y, cell.lo.y, stretch.y), axis(x.z, cell.lo.z, stretch.z)};
+#if GRAINLAB_SIMD_LEVEL >= 1
+// damp() on lanes: the same operations and roundings.
+[[gnu::always_inline]] inline simd::Lanes damp_lanes(simd::Lanes acceleration, simd::Lanes half_step_velocity, double dt,
+                                                      double alpha) {
+  using namespace simd;
+  const Lanes on_step = add(half_step_velocity, mul(broadcast(0.5 * dt), acceleration));
+  return mul(acceleration, sub(broadcast(1.0), mul(broadcast(alpha), sign(mul(acceleration, on_step)))));
 }
 #endif
 
@@ -118,109 +79,61 @@ bool leapfrog(Particles& p, double dt, double alpha, const Vec3& gravity, const 
   auto update_group = [=](std::size_t group) {
     const std::size_t i = 8 * group;
     bool moved = false;
-#if GRAINLAB_SIMD_LEVEL == 2
-    std::uint64_t blocked8 = 1;
-    if (i + 8 <= n) std::memcpy(&blocked8, blocked_dofs + i, 8);
-    if (blocked8 == 0) {
+#if GRAINLAB_SIMD_LEVEL >= 1
+    if (i + 8 <= n) {
       if (parallel && i + kWriteAhead + 8 <= n)
         for (int line = 0; line < 3; ++line) {  // eight records: three cache lines of each array
           __builtin_prefetch(&velocity[i + kWriteAhead].x + 8 * line, 1);
           __builtin_prefetch(&spin[i + kWriteAhead].x + 8 * line, 1);
           __builtin_prefetch(&position[i + kWriteAhead].x + 8 * line, 1);
         }
-      const __m512d dt8 = _mm512_set1_pd(dt), one = _mm512_set1_pd(1.0);
-      const __m512d inv_mass = _mm512_div_pd(one, _mm512_loadu_pd(mass + i));
-      const __m512d inv_inertia = _mm512_div_pd(one, _mm512_loadu_pd(inertia + i));
-      simd::Components8 v = simd::load_consecutive(velocity + i), w = simd::load_consecutive(spin + i);
-      const simd::Components8 f = simd::load_consecutive(force + i), t = simd::load_consecutive(torque + i);
-      __m512d* const vk[3] = {&v.x, &v.y, &v.z};
-      __m512d* const wk[3] = {&w.x, &w.y, &w.z};
-      const __m512d fk[3] = {f.x, f.y, f.z}, tk[3] = {t.x, t.y, t.z};
-      for (int k = 0; k < 3; ++k) {
-        const __m512d a = damp8(_mm512_mul_pd(fk[k], inv_mass), *vk[k], dt, alpha);
-        *vk[k] = _mm512_add_pd(*vk[k], _mm512_mul_pd(dt8, _mm512_add_pd(a, _mm512_set1_pd(g[k]))));
-        *wk[k] = _mm512_add_pd(*wk[k], _mm512_mul_pd(dt8, damp8(_mm512_mul_pd(tk[k], inv_inertia), *wk[k], dt, alpha)));
-      }
-      simd::Components8 x = simd::load_consecutive(position + i);
-      if constexpr (Affine) x = affine_image8(cell, x, stretch);
-      x = {_mm512_add_pd(x.x, _mm512_mul_pd(v.x, dt8)), _mm512_add_pd(x.y, _mm512_mul_pd(v.y, dt8)),
-           _mm512_add_pd(x.z, _mm512_mul_pd(v.z, dt8))};
-      __mmask8 outside = 0;
-      if (wrap) {
-        const __m512d xk[3] = {x.x, x.y, x.z};
-        for (int k = 0; k < 3; ++k)
-          if (cell.periodic[k])
-            outside |= _mm512_cmp_pd_mask(xk[k], _mm512_set1_pd(cell.hi[k]), _CMP_GE_OQ) |
-                        _mm512_cmp_pd_mask(xk[k], _mm512_set1_pd(cell.lo[k]), _CMP_LT_OQ);
-      }
-      if (outside == 0) {
-        simd::store_consecutive(v, velocity + i);
-        simd::store_consecutive(w, spin + i);
-        simd::store_consecutive(x, position + i);
-        if constexpr (Check) {
-          simd::Components8 r = simd::load_consecutive(reference + i);
-          if constexpr (Affine) r = affine_image8(cell, r, reference_stretch);
-          simd::Components8 d{_mm512_sub_pd(x.x, r.x), _mm512_sub_pd(x.y, r.y), _mm512_sub_pd(x.z, r.z)};
-          if (wrap) d = simd::minimum_image(cell, d);
-          const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(d.x, d.x), _mm512_mul_pd(d.y, d.y)),
-                                           _mm512_mul_pd(d.z, d.z));
-          moved = _mm512_cmp_pd_mask(d2, _mm512_set1_pd(limit2), _CMP_GT_OQ) != 0;
-        }
-        return moved;
-      }
-    }
-#elif GRAINLAB_SIMD_LEVEL == 1
-    // Two halves of four lanes, each as the eight-lane form: the update where no particle of
-    // the half has a blocked degree of freedom or leaves the cell, else one by one.
-    if (i + 8 <= n) {
-      const __m256d dt4 = _mm256_set1_pd(dt), one = _mm256_set1_pd(1.0);
-      for (std::size_t h = i; h < i + 8; h += 4) {
-        std::uint32_t blocked4 = 1;
-        std::memcpy(&blocked4, blocked_dofs + h, 4);
-        bool done = false;
-        if (blocked4 == 0) {
-          const __m256d inv_mass = _mm256_div_pd(one, _mm256_loadu_pd(mass + h));
-          const __m256d inv_inertia = _mm256_div_pd(one, _mm256_loadu_pd(inertia + h));
-          simd::Components4 v = simd::load_consecutive(velocity + h), w = simd::load_consecutive(spin + h);
-          const simd::Components4 f = simd::load_consecutive(force + h), t = simd::load_consecutive(torque + h);
-          __m256d* const vk[3] = {&v.x, &v.y, &v.z};
-          __m256d* const wk[3] = {&w.x, &w.y, &w.z};
-          const __m256d fk[3] = {f.x, f.y, f.z}, tk[3] = {t.x, t.y, t.z};
+      // kLanes particles at a time (the group once at AVX-512, in two halves at AVX2), each
+      // lane as update(): where no particle of the lanes has a blocked degree of freedom and
+      // none leaves the cell; otherwise those particles one by one.
+      using namespace simd;
+      const Lanes dt_lanes = broadcast(dt), one = broadcast(1.0);
+      for (std::size_t h = i; h < i + 8; h += kLanes) {
+        std::uint64_t blocked_lanes = 0;
+        std::memcpy(&blocked_lanes, blocked_dofs + h, kLanes);
+        unsigned outside = 1;
+        if (blocked_lanes == 0) {
+          const Lanes inv_mass = div(one, load_unaligned(mass + h));
+          const Lanes inv_inertia = div(one, load_unaligned(inertia + h));
+          Components v = load_consecutive(velocity + h), w = load_consecutive(spin + h);
+          const Components f = load_consecutive(force + h), t = load_consecutive(torque + h);
+          Lanes* const vk[3] = {&v.x, &v.y, &v.z};
+          Lanes* const wk[3] = {&w.x, &w.y, &w.z};
+          const Lanes fk[3] = {f.x, f.y, f.z}, tk[3] = {t.x, t.y, t.z};
           for (int k = 0; k < 3; ++k) {
-            const __m256d a = damp4(_mm256_mul_pd(fk[k], inv_mass), *vk[k], dt, alpha);
-            *vk[k] = _mm256_add_pd(*vk[k], _mm256_mul_pd(dt4, _mm256_add_pd(a, _mm256_set1_pd(g[k]))));
-            *wk[k] = _mm256_add_pd(*wk[k], _mm256_mul_pd(dt4, damp4(_mm256_mul_pd(tk[k], inv_inertia), *wk[k], dt, alpha)));
+            const Lanes a = damp_lanes(mul(fk[k], inv_mass), *vk[k], dt, alpha);
+            *vk[k] = add(*vk[k], mul(dt_lanes, add(a, broadcast(g[k]))));
+            *wk[k] = add(*wk[k], mul(dt_lanes, damp_lanes(mul(tk[k], inv_inertia), *wk[k], dt, alpha)));
           }
-          simd::Components4 x = simd::load_consecutive(position + h);
-          if constexpr (Affine) x = affine_image4(cell, x, stretch);
-          x = {_mm256_add_pd(x.x, _mm256_mul_pd(v.x, dt4)), _mm256_add_pd(x.y, _mm256_mul_pd(v.y, dt4)),
-               _mm256_add_pd(x.z, _mm256_mul_pd(v.z, dt4))};
-          int outside = 0;
+          Components x = load_consecutive(position + h);
+          if constexpr (Affine) x = affine_image(cell, x, stretch);
+          x = {add(x.x, mul(v.x, dt_lanes)), add(x.y, mul(v.y, dt_lanes)), add(x.z, mul(v.z, dt_lanes))};
+          outside = 0;
           if (wrap) {
-            const __m256d xk[3] = {x.x, x.y, x.z};
+            const Lanes xk[3] = {x.x, x.y, x.z};
             for (int k = 0; k < 3; ++k)
               if (cell.periodic[k])
-                outside |= _mm256_movemask_pd(_mm256_cmp_pd(xk[k], _mm256_set1_pd(cell.hi[k]), _CMP_GE_OQ)) |
-                           _mm256_movemask_pd(_mm256_cmp_pd(xk[k], _mm256_set1_pd(cell.lo[k]), _CMP_LT_OQ));
+                outside |= greater_equal_bits(xk[k], broadcast(cell.hi[k])) | less_bits(xk[k], broadcast(cell.lo[k]));
           }
           if (outside == 0) {
-            simd::store_consecutive(v, velocity + h);
-            simd::store_consecutive(w, spin + h);
-            simd::store_consecutive(x, position + h);
+            store_consecutive(v, velocity + h);
+            store_consecutive(w, spin + h);
+            store_consecutive(x, position + h);
             if constexpr (Check) {
-              simd::Components4 r = simd::load_consecutive(reference + h);
-              if constexpr (Affine) r = affine_image4(cell, r, reference_stretch);
-              simd::Components4 d{_mm256_sub_pd(x.x, r.x), _mm256_sub_pd(x.y, r.y), _mm256_sub_pd(x.z, r.z)};
-              if (wrap) d = simd::minimum_image(cell, d);
-              const __m256d d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(d.x, d.x), _mm256_mul_pd(d.y, d.y)),
-                                               _mm256_mul_pd(d.z, d.z));
-              moved = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_set1_pd(limit2), _CMP_GT_OQ)) != 0 || moved;
+              Components r = load_consecutive(reference + h);
+              if constexpr (Affine) r = affine_image(cell, r, reference_stretch);
+              Components d = difference(x, r);
+              if (wrap) d = minimum_image(cell, d);
+              moved = greater_bits(norm2(d), broadcast(limit2)) != 0 || moved;
             }
-            done = true;
           }
         }
-        if (!done)
-          for (std::size_t q = h; q < h + 4; ++q) moved = update(q) || moved;
+        if (outside != 0)
+          for (std::size_t q = h; q < h + kLanes; ++q) moved = update(q) || moved;
       }
       return moved;
     }

@@ -35,119 +35,47 @@ std::vector<Vec3> random_records(std::size_t n, unsigned seed) {
 
 }  // namespace
 
+// The checks written once (simd_lanes_checks-inl.hpp), compiled for each level.
+#define LANE_TESTS(level, space)                                                          \
+  TEST(RecordTranspose, IndexedRecordsArriveAsTheirComponents_##space) {                  \
+    SKIP_WITHOUT(level);                                                                  \
+    space::indexed_records_arrive_as_their_components();                                  \
+  }                                                                                       \
+  TEST(RecordTranspose, ConsecutiveRecordsRoundTripAndTouchNothingOutside_##space) {      \
+    SKIP_WITHOUT(level);                                                                  \
+    space::consecutive_records_round_trip();                                              \
+  }                                                                                       \
+  TEST(RecordTranspose, MinimumImageAndNormOnLanesEqualTheScalarOnes_##space) {           \
+    SKIP_WITHOUT(level);                                                                  \
+    space::minimum_image_and_norm_equal_the_scalar_ones();                                \
+  }
+
 // ---- AVX2: four lanes
 GRAINLAB_TARGET_BEGIN(GRAINLAB_SIMD_TARGET_AVX2)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
 namespace avx2 {
 #define GRAINLAB_SIMD_LEVEL 1
-#include "geometry/vec3x4-inl.hpp"
+#include "geometry/lanes-inl.hpp"
+#include "geometry/simd_lanes_checks-inl.hpp"
 #undef GRAINLAB_SIMD_LEVEL
-
-std::vector<double> lanes(__m256d v) {
-  alignas(32) double out[4];
-  _mm256_store_pd(out, v);
-  return {out, out + 4};
-}
-
-void indexed_records_arrive_as_their_components() {
-  std::vector<Vec3> records = random_records(11, 1);
-  records.shrink_to_fit();  // the last record is the array's last double
-  const std::uint32_t index[4] = {10, 0, 3, 10};
-  const simd::Components4 c = simd::load_transpose(records.data(), index);
-  const std::vector<double> x = lanes(c.x), y = lanes(c.y), z = lanes(c.z);
-  for (int q = 0; q < 4; ++q) {
-    EXPECT_EQ(x[q], records[index[q]].x) << "lane " << q;
-    EXPECT_EQ(y[q], records[index[q]].y) << "lane " << q;
-    EXPECT_EQ(z[q], records[index[q]].z) << "lane " << q;
-  }
-}
-
-void consecutive_records_round_trip() {
-  const std::vector<Vec3> source = random_records(4, 2);
-  const simd::Components4 c = simd::load_consecutive(source.data());
-  std::vector<Vec3> target(6, Vec3{7.0, 8.0, 9.0});
-  simd::store_consecutive(c, target.data() + 1);
-  EXPECT_EQ(target[0], (Vec3{7.0, 8.0, 9.0}));
-  EXPECT_EQ(target[5], (Vec3{7.0, 8.0, 9.0}));
-  for (int q = 0; q < 4; ++q) EXPECT_EQ(target[q + 1], source[q]) << "record " << q;
-}
-
-void minimum_image_equals_the_scalar_one() {
-  PeriodicBox box;
-  box.lo = {-1.0, 0.0, 0.5};
-  box.hi = {1.0, 3.0, 2.5};
-  box.periodic = {true, true, false};
-  // Components on and about +-L/2, where the scalar form's comparisons decide.
-  const std::vector<Vec3> d = {{1.0, 1.5, 1.0}, {-1.0, -1.5, -1.0}, {1.0000001, 1.4999999, 3.0}, {-0.7, 2.9, -2.9}};
-  const simd::Components4 c = simd::minimum_image(box, simd::load_consecutive(d.data()));
-  std::vector<Vec3> out(4);
-  simd::store_consecutive(c, out.data());
-  for (int q = 0; q < 4; ++q) EXPECT_EQ(out[q], box.minimum_image(d[q])) << "lane " << q;
-}
 }  // namespace avx2
+#pragma GCC diagnostic pop
 GRAINLAB_TARGET_END
 
-TEST(RecordTranspose, FourIndexedRecordsArriveAsTheirComponents) {
-  SKIP_WITHOUT(SimdLevel::avx2);
-  avx2::indexed_records_arrive_as_their_components();
-}
+LANE_TESTS(SimdLevel::avx2, avx2)
 
-TEST(RecordTranspose, FourConsecutiveRecordsRoundTripAndTouchNothingOutside) {
-  SKIP_WITHOUT(SimdLevel::avx2);
-  avx2::consecutive_records_round_trip();
-}
-
-TEST(RecordTranspose, MinimumImageOnFourLanesEqualsTheScalarOne) {
-  SKIP_WITHOUT(SimdLevel::avx2);
-  avx2::minimum_image_equals_the_scalar_one();
-}
-
-// ---- AVX-512: eight lanes
+// ---- AVX-512: eight lanes, and the scatter of the pair loop's second members
 GRAINLAB_TARGET_BEGIN(GRAINLAB_SIMD_TARGET_AVX512)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wpsabi"
 namespace avx512 {
 #define GRAINLAB_SIMD_LEVEL 2
-#include "geometry/vec3x8-inl.hpp"
+#include "geometry/lanes-inl.hpp"
+#include "geometry/simd_lanes_checks-inl.hpp"
 #undef GRAINLAB_SIMD_LEVEL
-
-std::vector<double> lanes(__m512d v) {
-  alignas(64) double out[8];
-  _mm512_store_pd(out, v);
-  return {out, out + 8};
-}
-
-void eight_indexed() {
-  // The array ends exactly at its last record (its capacity too): the masked loads must not
-  // read past it. Indices repeat and come in any order, as partners do.
-  std::vector<Vec3> records = random_records(11, 1);
-  records.shrink_to_fit();
-  const std::uint32_t index[8] = {10, 0, 3, 3, 7, 1, 10, 5};
-  const simd::Components8 c = simd::load_transpose(records.data(), index);
-  const std::vector<double> x = lanes(c.x), y = lanes(c.y), z = lanes(c.z);
-  for (int q = 0; q < 8; ++q) {
-    EXPECT_EQ(x[q], records[index[q]].x) << "lane " << q;
-    EXPECT_EQ(y[q], records[index[q]].y) << "lane " << q;
-    EXPECT_EQ(z[q], records[index[q]].z) << "lane " << q;
-  }
-}
-
-void eight_consecutive() {
-  const std::vector<Vec3> source = random_records(8, 2);
-  const simd::Components8 c = simd::load_consecutive(source.data());
-  const std::vector<double> x = lanes(c.x), y = lanes(c.y), z = lanes(c.z);
-  for (int q = 0; q < 8; ++q) {
-    EXPECT_EQ(x[q], source[q].x);
-    EXPECT_EQ(y[q], source[q].y);
-    EXPECT_EQ(z[q], source[q].z);
-  }
-  // Stored at records 1..8 of ten: records 0 and 9 keep their values.
-  std::vector<Vec3> target(10, Vec3{7.0, 8.0, 9.0});
-  simd::store_consecutive(c, target.data() + 1);
-  EXPECT_EQ(target[0], (Vec3{7.0, 8.0, 9.0}));
-  EXPECT_EQ(target[9], (Vec3{7.0, 8.0, 9.0}));
-  for (int q = 0; q < 8; ++q) EXPECT_EQ(target[q + 1], source[q]) << "record " << q;
-}
 
 void eight_scattered_adds() {
   // Components of eight contributions, added to and subtracted from records with the vector
@@ -184,15 +112,7 @@ void eight_scattered_adds() {
 #pragma GCC diagnostic pop
 GRAINLAB_TARGET_END
 
-TEST(RecordTranspose, EightIndexedRecordsArriveAsTheirComponents) {
-  SKIP_WITHOUT(SimdLevel::avx512);
-  avx512::eight_indexed();
-}
-
-TEST(RecordTranspose, ConsecutiveRecordsRoundTripAndTouchNothingOutside) {
-  SKIP_WITHOUT(SimdLevel::avx512);
-  avx512::eight_consecutive();
-}
+LANE_TESTS(SimdLevel::avx512, avx512)
 
 TEST(RecordTranspose, ScatteredAddsEqualScalarAddsAndLeaveNeighboursAlone) {
   SKIP_WITHOUT(SimdLevel::avx512);
@@ -201,7 +121,7 @@ TEST(RecordTranspose, ScatteredAddsEqualScalarAddsAndLeaveNeighboursAlone) {
 
 #else
 
-TEST(RecordTranspose, FourIndexedRecordsArriveAsTheirComponents) {
+TEST(RecordTranspose, LanesOfTheUpperLevels) {
   GTEST_SKIP() << "a build with the baseline level only (not GCC on x86-64)";
 }
 
