@@ -14,8 +14,11 @@ class BinaryWriter {
   template <class T>
   void pod(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
-    const auto* b = reinterpret_cast<const char*>(&v);
-    bytes_.insert(bytes_.end(), b, b + sizeof(T));
+    // resize + memcpy, not insert: GCC 12 warns a false -Wstringop-overflow on the inlined
+    // insert of a few bytes (GCC bug 107852). The same bytes.
+    const std::size_t at = bytes_.size();
+    bytes_.resize(at + sizeof(T));
+    std::memcpy(bytes_.data() + at, &v, sizeof(T));
   }
   template <class T>
   void vec(const std::vector<T>& v) {
