@@ -14,26 +14,30 @@ class BinaryWriter {
   template <class T>
   void pod(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
-    // resize + memcpy, not insert: GCC 12 warns a false -Wstringop-overflow on the inlined
-    // insert of a few bytes (GCC bug 107852). The same bytes.
-    const std::size_t at = bytes_.size();
-    bytes_.resize(at + sizeof(T));
-    std::memcpy(bytes_.data() + at, &v, sizeof(T));
+    append(&v, sizeof(T));
   }
   template <class T>
   void vec(const std::vector<T>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     pod<std::uint64_t>(v.size());
-    const auto* b = reinterpret_cast<const char*>(v.data());
-    bytes_.insert(bytes_.end(), b, b + sizeof(T) * v.size());
+    append(v.data(), sizeof(T) * v.size());
   }
   void str(const std::string& s) {
     pod<std::uint64_t>(s.size());
-    bytes_.insert(bytes_.end(), s.begin(), s.end());
+    append(s.data(), s.size());
   }
   std::vector<char>& bytes() { return bytes_; }
 
  private:
+  // resize + memcpy, not vector::insert: GCC 12 warns false -Wstringop-overflow and
+  // -Warray-bounds on the inlined insert of a few bytes (GCC bug 107852). The same bytes.
+  void append(const void* data, std::size_t size) {
+    if (size == 0) return;
+    const std::size_t at = bytes_.size();
+    bytes_.resize(at + size);
+    std::memcpy(bytes_.data() + at, data, size);
+  }
+
   std::vector<char> bytes_;
 };
 
