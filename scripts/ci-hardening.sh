@@ -32,8 +32,12 @@ echo "== sanitizer and fuzzing build done after ${SECONDS} s"
 # long), the state writer in StateReproducibility.SavingOneModelTwice,
 # checkpoints and resume in the RunDirectory and TriaxialLab branch/resume tests, the stage
 # laws (CSD included) in the StageLaws tests and the lab's drained and isotropic stages, the
-# periodic cell in its preparation test. All of them run in the regular build.
-ASAN_EXCLUDE='^(Study\.InterruptedAndResumedGivesTheSameReport'\
+# periodic cell in its preparation test. All of them run in the regular build. Also left out,
+# for the same reason: the trial cache's second specimen (308 s here on a 2-core Zen 3, Dec 2026)
+# and the study's idle-thread test (378 s); the cache stays instrumented in its other tests, the
+# study runner in the one above.
+ASAN_EXCLUDE='^(Study\.(InterruptedAndResumedGivesTheSameReport|TheLastTestGoesOnWithTheIdleThreadsAndTheSameResults)'\
+'|CompactionTrialCache\.ASecondSpecimenTakesTheSharedTrialsAndEndsBitIdentical'\
 '|Resume\.(AfterSigintAndSigkillSeriesIsIdenticalAndCorruptCheckpointsAreRefused|PreparationStoppedAfterACompactionTrialContinuesFromItsCheckpoint)'\
 '|TriaxialLab\.CsdHoldsQWhilePDecreasesInBothModes'\
 '|TimeStepSafety\.LeapfrogEnergyErrorInAJammedPackingScalesWithTheSquareOfTheStep'\
