@@ -181,14 +181,10 @@ struct BenchOptions {
 // The standard performance workload (bench/README.md): warmup steps, then timed steps.
 int bench(const BenchOptions& o) {
   if (!o.simd.empty()) {
-    const std::optional<SimdLevel> level = parse_simd_level(o.simd);
-    if (!level)
-      throw ConfigError(fmt::format("--simd {}: not a SIMD level (baseline, avx2 or avx512; this CPU runs: {})", o.simd,
-                                    supported_simd_level_names()));
     try {
-      set_simd_level(*level);
+      set_simd_level(std::string_view(o.simd));
     } catch (const std::invalid_argument& e) {
-      throw ConfigError(fmt::format("--simd {}: {}", o.simd, e.what()));
+      throw ConfigError(std::string("--simd ") + e.what());
     }
   }
   const SpherePacking packing = replicate_periodic(read_packing(o.packing), o.replicate);

@@ -448,11 +448,7 @@ void bind_engine(py::module_& m) {
     return names;
   }, "The SIMD levels this CPU and build run, lowest first");
   m.def("set_simd_level", [](const std::string& name) {
-    const std::optional<SimdLevel> level = parse_simd_level(name);
-    if (!level)
-      throw std::invalid_argument("'" + name + "' is not a SIMD level (baseline, avx2 or avx512; this CPU runs: " +
-                                  supported_simd_level_names() + ")");
-    set_simd_level(*level);  // std::invalid_argument (ValueError) for a level this CPU lacks
+    set_simd_level(std::string_view(name));  // std::invalid_argument (ValueError): unknown, or the CPU lacks it
   }, py::arg("level"), "Forces a SIMD level for the process (as GRAINLAB_SIMD does); ValueError if unknown or unavailable");
 }
 

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <stdexcept>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -78,12 +79,20 @@ std::string supported_simd_level_names() {
 
 void set_simd_level(SimdLevel level) {
   if (!simd_level_supported(level))
-    throw std::invalid_argument(fmt::format("SIMD level {} is not available here ({}; this CPU and build run: {})",
+    throw std::invalid_argument(fmt::format("{}: SIMD level not available here ({}; this CPU and build run: {})",
                                             simd_level_name(level),
                                             simd_level_compiled(level) ? "the CPU lacks its instructions"
                                                                        : "this build has no kernels for it",
                                             supported_simd_level_names()));
   active_level.store(static_cast<int>(level), std::memory_order_relaxed);
+}
+
+void set_simd_level(std::string_view name) {
+  const std::optional<SimdLevel> level = parse_simd_level(name);
+  if (!level)
+    throw std::invalid_argument(fmt::format("{}: not a SIMD level (baseline, avx2 or avx512; this CPU runs: {})", name,
+                                            supported_simd_level_names()));
+  set_simd_level(*level);
 }
 
 void apply_simd_level_from_environment() {
@@ -93,14 +102,10 @@ void apply_simd_level_from_environment() {
     active_level.compare_exchange_strong(expected, static_cast<int>(best_simd_level()), std::memory_order_relaxed);
     return;
   }
-  const std::optional<SimdLevel> level = parse_simd_level(text);
-  if (!level)
-    throw std::invalid_argument(fmt::format("GRAINLAB_SIMD={}: not a SIMD level (baseline, avx2 or avx512; this CPU runs: {})",
-                                            text, supported_simd_level_names()));
   try {
-    set_simd_level(*level);
+    set_simd_level(std::string_view(text));
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(fmt::format("GRAINLAB_SIMD={}: {}", text, e.what()));
+    throw std::invalid_argument(std::string("GRAINLAB_SIMD=") + e.what());
   }
 }
 

@@ -48,6 +48,9 @@ SimdLevel simd_level();
 // Forces a level for the whole process; throws std::invalid_argument for a level this CPU or
 // build lacks, naming the supported ones.
 void set_simd_level(SimdLevel level);
+// The same by name ("baseline", "avx2", "avx512"), for the command line, the environment and
+// Python: throws std::invalid_argument naming the value, the known levels and those this CPU runs.
+void set_simd_level(std::string_view name);
 // Reads GRAINLAB_SIMD now (the CLI and the Python module call it at start, so that a bad value
 // is refused before any work): throws std::invalid_argument for an unknown or unsupported one.
 void apply_simd_level_from_environment();
