@@ -66,6 +66,7 @@ add_library(grainlab_engine
   src/engine/simulation.cpp
   src/engine/time_step_estimate.cpp
   src/engine/model_changes.cpp
+  src/engine/model_checks.cpp
   src/util/simd_level.cpp
 )
 target_include_directories(grainlab_engine PUBLIC src)
@@ -230,7 +231,7 @@ if(GRAINLAB_FUZZ)
     target_compile_options(${layer} PUBLIC -fsanitize=fuzzer-no-link,address,undefined)
     target_link_options(${layer} PUBLIC -fsanitize=address,undefined)
   endforeach()
-  foreach(target fuzz_toml fuzz_state fuzz_packing)
+  foreach(target fuzz_toml fuzz_state fuzz_packing fuzz_study)
     add_executable(${target} fuzz/${target}.cpp)
     target_link_libraries(${target} PRIVATE grainlab_core)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)

@@ -35,8 +35,13 @@ echo "== sanitizer and fuzzing build done after ${SECONDS} s"
 # periodic cell in its preparation test. All of them run in the regular build. Also left out,
 # for the same reason: the trial cache's second specimen (308 s here on a 2-core Zen 3, Dec 2026)
 # and the study's idle-thread test (378 s); the cache stays instrumented in its other tests, the
-# study runner in the one above.
+# study runner in the one above. The study fault tests that run whole studies twice (a kill, the
+# takeover, a moved directory) and the preparation killed twice are left out likewise; the
+# study's refusals and damaged files stay instrumented in the other StudyFaults tests.
 ASAN_EXCLUDE='^(Study\.(InterruptedAndResumedGivesTheSameReport|TheLastTestGoesOnWithTheIdleThreadsAndTheSameResults)'\
+'|StudyFaults\.(AKilledStudyLeavesNoOrphanAndItsResumeEndsIdentical|TheIdleThreadTakeoverNeverStopsAJustResumedJob'\
+'|AMovedStudyResumesAndAJobWithDeletedOutputsRunsAgain)'\
+'|Resume\.PreparationKilledWhileGrowingAndInsideATrialResumesBitIdentical'\
 '|CompactionTrialCache\.ASecondSpecimenTakesTheSharedTrialsAndEndsBitIdentical'\
 '|Resume\.(AfterSigintAndSigkillSeriesIsIdenticalAndCorruptCheckpointsAreRefused|PreparationStoppedAfterACompactionTrialContinuesFromItsCheckpoint)'\
 '|TriaxialLab\.CsdHoldsQWhilePDecreasesInBothModes'\
@@ -50,7 +55,7 @@ ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir bu
 echo "== sanitizer suite done after ${SECONDS} s"
 
 echo "== fuzzing, ${FUZZ_SECONDS} s per target"
-for target in fuzz_toml fuzz_state fuzz_packing; do
+for target in fuzz_toml fuzz_state fuzz_packing fuzz_study; do
   corpus="fuzz/corpus/${target}"
   work="$(mktemp -d)"
   cp -r "${corpus}/." "${work}/" 2>/dev/null || true

@@ -22,6 +22,8 @@
 #include "io/scene_loader.hpp"
 #include "io/toml_reader.hpp"
 #include "lab/study/slurm_submit.hpp"
+#include "lab/study/study_directory.hpp"
+#include "lab/study/study_files.hpp"
 #include "lab/study/study_job.hpp"
 #include "lab/study/study_runner.hpp"
 #include "lab/triaxial/preparation.hpp"
@@ -371,6 +373,10 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;  // --help is not an error; bad arguments are bad input (2)
   }
   install_interrupt_handlers();
+  apply_stop_with_parent();  // a job of a study stops with its study (lab/study/study_files.hpp)
+  // Line by line, also into a log: an error on stderr then never comes before the lines that
+  // preceded it (a study's job log shows the error last, not the version banner).
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   bool scene_run = false;
   try {
     // A bad GRAINLAB_SIMD is refused before any work (util/simd_level.hpp).
@@ -403,7 +409,7 @@ int main(int argc, char** argv) {
       }
       return run_study(study_file, study_dir, study_options);
     }
-    if (resume_cmd->parsed() && is_study_directory(resume_dir)) {
+    if (resume_cmd->parsed() && (is_study_directory(resume_dir) || holds_study_remains(resume_dir))) {
       StudyRunOptions options;
       options.study.jobs = 0;  // as the study was started
       options.report_script = script_path("GRAINLAB_REPORT_SCRIPT", "study_report.py");

@@ -1,5 +1,7 @@
 #include "engine/simulation.hpp"
 
+#include "engine/model_checks.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -284,6 +286,9 @@ double Simulation::elastic_energy() const {
 }
 
 std::string Simulation::check_health(double max_overlap_ratio) const {
+  // Values no model may hold (an infinite mass, a negative time step: engine/model_checks.hpp).
+  if (const std::string impossible = model_problem(*this); !impossible.empty())
+    return fmt::format("step {}: the model holds an impossible value: {}", step, impossible);
   const Particles& p = particles;
   auto finite = [](const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
   for (std::size_t i = 0; i < p.size(); ++i)

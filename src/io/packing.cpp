@@ -1,5 +1,7 @@
 #include "io/packing.hpp"
 
+#include "io/input_file.hpp"
+
 #include <algorithm>
 
 #include <fmt/format.h>
@@ -44,6 +46,7 @@ long long to_integer(const std::string& token, const std::string& file, std::siz
 }
 
 std::ifstream open_input(const std::string& file) {
+  if (const std::string why = input_file_problem(file); !why.empty()) throw ConfigError(fmt::format("{}: {}", file, why));
   std::ifstream in(file);
   if (!in) throw ConfigError(fmt::format("{}: cannot open file", file));
   return in;

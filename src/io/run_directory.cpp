@@ -101,7 +101,7 @@ void remove_earlier_run(const fs::path& dir, NewRunDirectory& out) {
     remove_file(dir / n, out.removed);
     remove_file(dir / (n + ".tmp"), out.removed);
   }
-  const std::regex checkpoint(R"((step-\d+|preparation|preparation-trial-\d+)\.state(\.tmp)?)");
+  const std::regex checkpoint(R"((step-\d+|preparation|preparation-progress|preparation-trial-\d+)(\.state|\.run\.json)(\.tmp)?)");
   clean_folder(dir / "checkpoints", [&](const std::string& n) { return std::regex_match(n, checkpoint); }, out);
   const std::regex snapshot(R"((particles|contacts|walls)(_\d+\.vtu|\.pvd))");
   clean_folder(dir / "vtk", [&](const std::string& n) { return std::regex_match(n, snapshot); }, out);
@@ -145,11 +145,25 @@ std::string save_state_name_problem(const std::string& name) {
   if (name.front() == '.') return fmt::format("\"{}\" must not start with '.'", name);
   for (char c : name)
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return "must not contain control characters";
+  // NAME_MAX is 255 bytes on Linux file systems; the file is first written as NAME.tmp.
+  if (name.size() > kMaxSaveStateNameBytes)
+    return fmt::format("is {} bytes long; a file name here has at most {} (the file system's limit, less the "
+                       "\".tmp\" it is written under first)", name.size(), kMaxSaveStateNameBytes);
   for (const std::string& reserved : run_directory_names())
     if (name == reserved) return fmt::format("\"{}\" clashes with the run's own {}", name, reserved);
   if (name.size() <= 6 || name.compare(name.size() - 6, 6, ".state") != 0)
     return fmt::format("\"{}\" must end in \".state\"", name);
   return "";
+}
+
+std::string run_directory_holder(const std::string& directory) {
+  const std::string path = directory + "/" + kLockFileName;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) return "";
+  std::string holder;
+  if (::flock(fd, LOCK_SH | LOCK_NB) != 0) holder = errno == EWOULDBLOCK ? read_pid(fd) : "";
+  ::close(fd);  // releases the shared lock, if it was taken
+  return holder;
 }
 
 RunDirectoryLock::RunDirectoryLock(const std::string& directory) {
@@ -189,7 +203,46 @@ std::vector<std::string> earlier_run_markers(const std::string& directory) {
   return found;
 }
 
-NewRunDirectory open_new_run_directory(const std::string& directory, bool overwrite) {
+namespace {
+
+// The name under `directory` of a file the run reads, or "" when it lies elsewhere.
+std::string name_inside(const fs::path& directory, const std::string& input) {
+  if (input.empty()) return "";
+  std::error_code ec;
+  const fs::path dir = fs::weakly_canonical(directory, ec);
+  const fs::path file = fs::weakly_canonical(input, ec);
+  if (ec) return "";
+  const fs::path relative = file.lexically_relative(dir);
+  if (relative.empty() || *relative.begin() == "..") return "";
+  return relative.string();
+}
+
+// Refuses an input that the new run would remove (--overwrite) or write over: a file of the
+// run's own names (its top-level files, checkpoints/, vtk/, figures/), an earlier run's stage
+// save state, or one of `written`.
+void refuse_inputs_in_the_way(const fs::path& directory, bool overwrite, const std::vector<std::string>& inputs,
+                              const std::vector<std::string>& written) {
+  std::vector<std::string> owned = run_directory_names();
+  if (overwrite)
+    for (const std::string& s : saved_state_names(directory / "protocol.toml")) owned.push_back(s);
+  owned.insert(owned.end(), written.begin(), written.end());
+  for (const std::string& input : inputs) {
+    const std::string name = name_inside(directory, input);
+    if (name.empty()) continue;
+    const std::string top = fs::path(name).begin()->string();
+    for (const std::string& own : owned)
+      if (top == own)
+        throw ConfigError(fmt::format("{}: this input lies in the output directory {} as {}, which the run {}; copy it "
+                                      "out of the directory first, or choose another output directory (-o)",
+                                      input, directory.string(), name,
+                                      overwrite ? "removes (--overwrite) or writes" : "writes"));
+  }
+}
+
+}  // namespace
+
+NewRunDirectory open_new_run_directory(const std::string& directory, bool overwrite, const std::vector<std::string>& inputs,
+                                       const std::vector<std::string>& written) {
   std::error_code ec;
   fs::create_directories(directory, ec);
   if (ec) throw ConfigError(fmt::format("cannot create output directory {}: {}", directory, ec.message()));
@@ -197,6 +250,12 @@ NewRunDirectory open_new_run_directory(const std::string& directory, bool overwr
     throw ConfigError(fmt::format("cannot create output directory {}: it exists and is not a directory", directory));
   NewRunDirectory out;
   out.lock = std::make_unique<RunDirectoryLock>(directory);
+  try {
+    refuse_inputs_in_the_way(directory, overwrite, inputs, written);
+  } catch (...) {
+    if (out.lock->created()) fs::remove(fs::path(directory) / kLockFileName, ec);  // leave it as it was
+    throw;
+  }
   if (const auto markers = earlier_run_markers(directory); !markers.empty()) {
     if (!overwrite) {
       std::string list;

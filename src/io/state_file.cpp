@@ -1,5 +1,8 @@
 #include "io/state_file.hpp"
 
+#include "engine/model_checks.hpp"
+#include "io/input_file.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -167,6 +170,8 @@ void save_state(const std::string& path, const Simulation& sim, const std::vecto
 }
 
 void load_state(const std::string& path, Simulation& sim, std::vector<char>& extra) {
+  if (const std::string why = input_file_problem(path); !why.empty())
+    throw std::runtime_error(fmt::format("cannot read state {}: {}", path, why));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(fmt::format("cannot read state {}: {}", path, std::strerror(errno)));
   const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -244,6 +249,10 @@ void load_state(const std::string& path, Simulation& sim, std::vector<char>& ext
     }
     extra = r.vec<char>();
     if (!r.at_end()) fail("unexpected trailing data");
+    // A checksum proves only that the bytes are those written: every value is checked as a
+    // scene file's would be, before anything is built from them (engine/model_checks.hpp).
+    if (const std::string impossible = model_problem(sim); !impossible.empty())
+      fail("holds an impossible value: " + impossible);
 
     // Rebuild the neighbour lists around the saved positions, then put history and the last
     // forces back in place.

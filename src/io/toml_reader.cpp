@@ -1,5 +1,8 @@
 #include "io/toml_reader.hpp"
 
+#include "io/input_file.hpp"
+#include "util/value_checks.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -53,6 +56,7 @@ toml::table parse_toml_file(const std::string& file) {
   if (!std::filesystem::exists(status)) throw ConfigError(fmt::format("{}: no such file", file));
   if (std::filesystem::is_directory(status))
     throw ConfigError(fmt::format("{}: is a directory, not an input file (give the TOML file)", file));
+  if (const std::string why = input_file_problem(file); !why.empty()) throw ConfigError(fmt::format("{}: {}", file, why));
   {
     std::ifstream in(file, std::ios::binary);
     if (!in) throw ConfigError(fmt::format("{}: cannot read the file: {}", file, std::strerror(errno)));
@@ -208,17 +212,16 @@ std::vector<TableReader> TableReader::tables(const std::string& key) {
 }
 
 void TableReader::require_positive(const std::string& key, double value) const {
-  if (!(value > 0)) fail(key, fmt::format("must be > 0 (got {})", value));
+  if (const std::string why = positive_problem(value); !why.empty()) fail(key, why);
 }
 
 void TableReader::require_non_negative(const std::string& key, double value) const {
-  if (!(value >= 0)) fail(key, fmt::format("must be >= 0 (got {})", value));
+  if (const std::string why = non_negative_problem(value); !why.empty()) fail(key, why);
 }
 
 void TableReader::require_range(const std::string& key, double value, double lo, double hi, bool lo_open,
                                 bool hi_open) const {
-  const bool ok = (lo_open ? value > lo : value >= lo) && (hi_open ? value < hi : value <= hi);
-  if (!ok) fail(key, fmt::format("must be in {}{}, {}{} (got {})", lo_open ? "(" : "[", lo, hi, hi_open ? ")" : "]", value));
+  if (const std::string why = range_problem(value, lo, hi, lo_open, hi_open); !why.empty()) fail(key, why);
 }
 
 void TableReader::reject_unknown_keys() const {

@@ -79,6 +79,8 @@ std::string checkpoint_path(const std::string& dir, std::uint64_t step) {
 
 std::string preparation_checkpoint_path(const std::string& dir) { return dir + "/checkpoints/preparation.state"; }
 
+std::string preparation_progress_path(const std::string& dir) { return dir + "/checkpoints/preparation-progress.state"; }
+
 std::string preparation_trial_path(const std::string& dir, std::size_t trial) {
   return fmt::format("{}/checkpoints/preparation-trial-{:03d}.state", dir, trial);
 }

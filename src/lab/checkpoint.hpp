@@ -49,6 +49,8 @@ void prune_checkpoints(const std::string& run_directory, int kept);
 // state) with the trials so far, and the state the best trial so far ended in.
 std::string preparation_checkpoint_path(const std::string& run_directory);
 std::string preparation_trial_path(const std::string& run_directory, std::size_t trial);
+// The preparation's progress checkpoint inside its growth or inside a compaction trial.
+std::string preparation_progress_path(const std::string& run_directory);
 // Removes the preparation's checkpoint files but those in `keep`.
 void remove_preparation_checkpoints(const std::string& run_directory, const std::vector<std::string>& keep = {});
 

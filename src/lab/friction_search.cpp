@@ -63,12 +63,9 @@ std::string search_compaction_friction(const ProtocolSpec& spec, const std::func
 }
 
 void run_compaction_trial(StageRunner& runner, Simulation& sim, const ProtocolSpec& spec, double friction,
-                          double test_friction) {
-  sim.materials[0].friction = friction;
-  sim.refresh_contact_properties();
-  sim.settings.local_damping = spec.specimen->compaction_damping;
+                          double test_friction, const CompactionTrialResume* resume) {
   StageSpec compaction;
-  compaction.name = "compaction";
+  compaction.name = kCompactionStageName;
   compaction.type = StageType::isotropic;
   compaction.mean_stress = spec.specimen->confining_stress;
   compaction.stop.equilibrium = true;
@@ -76,13 +73,25 @@ void run_compaction_trial(StageRunner& runner, Simulation& sim, const ProtocolSp
   control.servo = spec.preparation_servo;
   control.stress_tolerance = spec.specimen->stress_tolerance;
   control.unbalanced_force_limit = spec.specimen->compaction_unbalanced_force_limit;
-  runner.run_stage(compaction, 0, control);
-  sim.materials[0].friction = test_friction;
-  sim.refresh_contact_properties();
-  sim.settings.local_damping = spec.local_damping;
-  compaction.name = "re-equilibration";
+  // A resumed phase runs on the model as it was saved (its friction and damping included).
+  const StageState* runtime = resume ? &resume->runtime : nullptr;
+  if (!resume || resume->phase == 0) {
+    if (!resume) {
+      sim.materials[0].friction = friction;
+      sim.refresh_contact_properties();
+      sim.settings.local_damping = spec.specimen->compaction_damping;
+    }
+    runner.run_stage(compaction, 0, control, runtime);
+    runtime = nullptr;
+  }
+  if (!runtime) {
+    sim.materials[0].friction = test_friction;
+    sim.refresh_contact_properties();
+    sim.settings.local_damping = spec.local_damping;
+  }
+  compaction.name = kReequilibrationStageName;
   control.unbalanced_force_limit = spec.specimen->unbalanced_force_limit;
-  runner.run_stage(compaction, 0, control);
+  runner.run_stage(compaction, 0, control, runtime);
 }
 
 }  // namespace grainlab

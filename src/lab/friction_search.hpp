@@ -27,7 +27,15 @@ std::string search_compaction_friction(const ProtocolSpec& spec, const std::func
 // `test_friction` and the run's damping restored and the specimen re-equilibrated under the same
 // stress (the usual practice; YADE's TriaxialTest compacts at compactionFrictionDeg the same way).
 // Every boundary's preparer calls it with its own model and measures the result itself.
+// `resume`: a trial stopped at a checkpoint inside its compaction (phase 0) or its
+// re-equilibration (phase 1), continued from that stage's runtime on the model as loaded.
+struct CompactionTrialResume {
+  int phase = 0;
+  StageState runtime;
+};
+inline constexpr const char* kCompactionStageName = "compaction";
+inline constexpr const char* kReequilibrationStageName = "re-equilibration";
 void run_compaction_trial(StageRunner& runner, Simulation& sim, const ProtocolSpec& spec, double friction,
-                          double test_friction);
+                          double test_friction, const CompactionTrialResume* resume = nullptr);
 
 }  // namespace grainlab

@@ -58,4 +58,20 @@ inline void apply_run_settings(Simulation& sim, const RunSettings& run) {
   if (sim.neighbors.skin < lo || sim.neighbors.skin > sim.settings.skin) sim.invalidate_neighbors();
 }
 
+// A freshly placed cloud made a model of its own, as every boundary's preparer makes it: the
+// density (mass) scaling applied (off by default: 1), the time step and local damping set, the
+// run's skin and threads, the contact tables built.
+inline void initialize_placed_model(Simulation& sim, double density_scaling, double time_step, double local_damping,
+                                    const RunSettings& run, double d_min) {
+  for (std::size_t i = 0; i < sim.particles.size(); ++i) {
+    sim.particles.mass[i] *= density_scaling;
+    sim.particles.inertia[i] *= density_scaling;
+  }
+  sim.settings.time_step = time_step;
+  sim.settings.local_damping = local_damping;
+  set_verlet_skin(sim.settings, run, d_min);
+  sim.settings.threads = run.threads;
+  sim.initialize();
+}
+
 }  // namespace grainlab

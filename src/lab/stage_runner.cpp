@@ -76,6 +76,13 @@ StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, co
   }
   result.held_q = state.references.held_q;
   const bool recording = series_ != nullptr;
+  // A model that blew up never ends a stage as if it had reached its stop: checked at every
+  // series row and before any stop is accepted.
+  const auto check_health = [&] {
+    if (const std::string problem = sim.check_health(); !problem.empty())
+      throw std::runtime_error(fmt::format("the simulation blew up in stage '{}' at {} — stopped{}", stage.name, problem,
+                                           recording ? "; the last good checkpoint is in " + dir_ + "/checkpoints" : ""));
+  };
   double last_progress = 0.0;
   std::uint64_t steps_this_session = 0;
   // The first periodic checkpoint of a stage comes early: after a tenth of checkpoint_every
@@ -86,12 +93,12 @@ StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, co
   for (;;) {
     // Checkpoints (recorded stages only, not preparation): periodic, or on SIGINT/SIGTERM.
     const int signal = interrupt_signal().load();
+    const std::uint64_t done = sim.step - state.start_step;
+    const bool first = checkpoints_in_stage == 0;
+    const bool due = done > 0 && (done % settings_.checkpoint_every == 0 || (first && done == first_checkpoint_at) ||
+                                  seconds_since(last_checkpoint_) >
+                                      60.0 * settings_.checkpoint_minutes * (first ? 0.1 : 1.0));
     if (recording) {
-      const std::uint64_t done = sim.step - state.start_step;
-      const bool first = checkpoints_in_stage == 0;
-      const bool due = done > 0 && (done % settings_.checkpoint_every == 0 || (first && done == first_checkpoint_at) ||
-                                    seconds_since(last_checkpoint_) >
-                                        60.0 * settings_.checkpoint_minutes * (first ? 0.1 : 1.0));
       if (signal || due) {
         const std::string path = write_checkpoint(index - 1, &state);
         ++checkpoints_in_stage;
@@ -101,17 +108,30 @@ StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, co
           throw Interrupted{signal, path, fmt::format("in stage '{}' at step {}", stage.name, sim.step)};
         }
       }
+    } else if (preparation_checkpoint && (signal || due)) {
+      const std::string path = preparation_checkpoint(stage, state);
+      ++checkpoints_in_stage;
+      last_checkpoint_ = Clock::now();
+      if (signal)
+        throw Interrupted{signal, path, fmt::format("while preparing the specimen ({}, step {})", stage.name, sim.step)};
     } else if (signal) {
       throw Interrupted{signal, "", fmt::format("while preparing the specimen ({})", stage.name)};
     }
-    wing_.drive(stage, state, control);  // the stage law's boundary motion
-    sim.advance();
+    try {
+      wing_.drive(stage, state, control);  // the stage law's boundary motion
+      sim.advance();
+    } catch (const std::exception& e) {
+      // The engine refuses a geometry it cannot step (a periodic cell shrunk below twice the
+      // contact cutoff, ...): said as the blow-up it is, with its stage and step.
+      throw std::runtime_error(fmt::format(
+          "the simulation blew up in stage '{}' at step {}: {} — the boundary moved too far for the time step (a "
+          "strain rate, stress rate or servo gain far too high?); stopped{}", stage.name, sim.step, e.what(),
+          recording ? "; the last good checkpoint is in " + dir_ + "/checkpoints" : ""));
+    }
     ++steps_this_session;
 
     if (sim.step % settings_.output_every == 0) {
-      if (const std::string problem = sim.check_health(); !problem.empty())
-        throw std::runtime_error(fmt::format("the simulation blew up at {} — stopped{}", problem,
-                                             recording ? "; the last good checkpoint is in " + dir_ + "/checkpoints" : ""));
+      check_health();
       if (recording) write_row(&stage, index, &state);
     }
     if (vtk_ && sim.step % settings_.vtk_every == 0) vtk_->write(sim);
@@ -133,6 +153,7 @@ StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, co
       break;
     }
   }
+  check_health();
   if (!quiet && isatty(fileno(stdout))) fmt::print("\n");
   // The state each stage ends in is always in the ParaView series.
   if (vtk_ && sim.step % settings_.vtk_every != 0) vtk_->write(sim);

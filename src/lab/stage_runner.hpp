@@ -48,6 +48,12 @@ class StageRunner {
   std::function<bool(std::uint64_t step)> observer;
   std::uint64_t observer_every = 1000;
 
+  // The preparation's checkpoint inside its stages (stage index 0, before recording starts):
+  // called on the stages' checkpoint schedule and on SIGINT/SIGTERM with the stage and its
+  // runtime; returns the file written, and a signal then stops the stage (Interrupted naming
+  // it). Not set: a signal stops a preparation stage without a checkpoint.
+  std::function<std::string(const StageSpec& stage, const StageState& runtime)> preparation_checkpoint;
+
   // Runs one stage to its stop condition. Recording (series rows, checkpoints) happens once
   // start_recording() was called; before that (specimen preparation) a signal stops the stage
   // without a checkpoint. `resume`: the runtime of a stage interrupted by a checkpoint.

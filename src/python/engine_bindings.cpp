@@ -8,10 +8,12 @@
 #include <stdexcept>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "bench/standard_workload.hpp"
 #include "engine/contact_view.hpp"
+#include "engine/model_checks.hpp"
 #include "engine/simulation.hpp"
 #include "integrate/time_step.hpp"
 #include "io/scene_loader.hpp"
@@ -65,16 +67,13 @@ void advance(Simulation& sim, std::uint64_t steps) {
 std::size_t add_material(Simulation& sim, const std::string& name, double density, double shear_modulus,
                          double poisson_ratio, double friction, double restitution, double normal_stiffness,
                          double tangential_stiffness) {
-  if (!(density > 0)) throw py::value_error("density must be > 0 kg/m^3");
-  if (!(shear_modulus > 0)) throw py::value_error("shear_modulus must be > 0 Pa");
-  if (!(poisson_ratio > -1 && poisson_ratio < 0.5)) throw py::value_error("poisson_ratio must be in (-1, 0.5)");
-  if (!(friction >= 0)) throw py::value_error("friction must be >= 0");
-  if (!(restitution > 0 && restitution <= 1)) throw py::value_error("restitution must be in (0, 1]");
   if (sim.materials.size() >= 65535) throw py::value_error("at most 65535 materials");
   Material m;
   m.name = name, m.density = density, m.shear_modulus = shear_modulus, m.poisson_ratio = poisson_ratio;
   m.friction = friction, m.restitution = restitution;
   m.normal_stiffness = normal_stiffness, m.tangential_stiffness = tangential_stiffness;
+  // The checks and words of a scene file's [[materials]] (engine/model_checks.hpp).
+  if (const std::string why = material_problem(m, sim.settings.contact_law); !why.empty()) throw py::value_error(why);
   sim.materials.push_back(m);
   return sim.materials.size() - 1;
 }
@@ -90,6 +89,7 @@ std::uint32_t add_sphere(Simulation& sim, const Vec& position, double radius, co
                          const Vec& angular_velocity, const Vec& applied_force) {
   const std::uint16_t mat = checked_material(sim, material);
   if (!(radius > 0)) throw py::value_error("radius must be > 0 m");
+  refuse_with_live_views(&sim, "add_sphere");
   sim.particles.add(to_vec3(position), radius, to_vec3(velocity), to_vec3(angular_velocity), mat,
                     sim.materials[mat].density, to_vec3(applied_force));
   return sim.particles.id.back();
@@ -109,6 +109,7 @@ py::array_t<std::uint32_t> add_spheres(Simulation& sim, py::array_t<double, py::
   auto r = radii.unchecked<1>();
   for (py::ssize_t k = 0; k < n; ++k)
     if (!(r(k) > 0)) throw py::value_error("radii must be > 0 m (radii[" + std::to_string(k) + "])");
+  refuse_with_live_views(&sim, "add_spheres");
   py::array_t<std::uint32_t> ids(n);
   auto out = ids.mutable_unchecked<1>();
   for (py::ssize_t k = 0; k < n; ++k) {
@@ -216,12 +217,19 @@ WallConvention convention_of(const std::string& s) {
   throw py::value_error("wall_convention must be 'elastic_half_space', 'rigid' or 'mirror_sphere' (got '" + s + "')");
 }
 
-// A property of the model's settings, read and written from Python.
+// A property of the model's settings, read and written from Python; a number is refused with
+// the scene file's words when a scene file could not hold it (engine/model_checks.hpp).
 template <class T>
 void setting(py::class_<Simulation>& c, const char* name, T Settings::*member, const char* doc) {
+  const std::string key = name;
   c.def_property(
       name, [member](const Simulation& s) { return s.settings.*member; },
-      [member](Simulation& s, T v) { s.settings.*member = v; }, doc);
+      [member, key](Simulation& s, T v) {
+        if constexpr (std::is_floating_point_v<T>)
+          if (const std::string why = setting_problem(key, v); !why.empty()) throw py::value_error(why);
+        s.settings.*member = v;
+      },
+      doc);
 }
 
 }  // namespace
@@ -229,9 +237,16 @@ void setting(py::class_<Simulation>& c, const char* name, T Settings::*member, c
 void bind_engine(py::module_& m) {
   py::class_<MaterialRef>(m, "Material", "A material of a Simulation (a handle: sim.materials[k]); SI units")
       .def_property_readonly("index", [](const MaterialRef& r) { return r.index; })
+// A changed field is checked with the whole material, and refused as add_material would.
 #define GRAINLAB_MATERIAL_FIELD(field, doc)                                                      \
   .def_property(#field, [](const MaterialRef& r) { return r.get().field; },                      \
-                [](const MaterialRef& r, decltype(Material::field) v) { r.get().field = v; }, doc)
+                [](const MaterialRef& r, decltype(Material::field) v) {                          \
+                  Material changed = r.get();                                                    \
+                  changed.field = v;                                                             \
+                  if (const std::string why = material_problem(changed, r.sim->settings.contact_law); !why.empty()) \
+                    throw py::value_error(why);                                                  \
+                  r.get().field = v;                                                             \
+                }, doc)
       GRAINLAB_MATERIAL_FIELD(name, "name")
       GRAINLAB_MATERIAL_FIELD(density, "kg/m^3 (mass of spheres added after a change only)")
       GRAINLAB_MATERIAL_FIELD(shear_modulus, "G, Pa")
@@ -298,7 +313,11 @@ void bind_engine(py::module_& m) {
           "steps between spatial sorts (>= 4096 particles only; 0 = never): rows are reordered");
   sim.def_property(
          "gravity", [](const Simulation& s) { return from_vec3(s.settings.gravity); },
-         [](Simulation& s, const Vec& g) { s.settings.gravity = to_vec3(g); }, "m/s^2")
+         [](Simulation& s, const Vec& g) {
+           if (!(std::isfinite(g[0]) && std::isfinite(g[1]) && std::isfinite(g[2])))
+             throw py::value_error("gravity must be finite");
+           s.settings.gravity = to_vec3(g);
+         }, "m/s^2")
       .def_property(
           "contact_law", [](const Simulation& s) { return contact_law_name(s.settings.contact_law); },
           [](Simulation& s, const std::string& v) { s.settings.contact_law = contact_law_of(v); })
@@ -391,6 +410,7 @@ void bind_engine(py::module_& m) {
       .def(
           "load_state",
           [](Simulation& s, const std::string& path) {
+            refuse_with_live_views(&s, "load_state");
             Simulation loaded;
             std::vector<char> extra;
             load_state(path, loaded, extra);  // the protocol block (if any) is not used here
@@ -401,7 +421,10 @@ void bind_engine(py::module_& m) {
   // Views of the particle arrays (rows = array order; see `ids`).
   auto view = [&](const char* name, std::vector<Vec3> Particles::*member, bool writable, const char* doc) {
     sim.def_property_readonly(
-        name, [member, writable](py::object self) { return vec3_view(self.cast<Simulation&>().particles.*member, self, writable); },
+        name, [member, writable](py::object self) {
+          Simulation& s = self.cast<Simulation&>();
+          return vec3_view(s.particles.*member, self, &s, writable);
+        },
         doc);
   };
   view("positions", &Particles::position, true, "(n,3) m, writable (call invalidate_neighbors() after writing)");
@@ -410,12 +433,18 @@ void bind_engine(py::module_& m) {
   view("forces", &Particles::force, false, "(n,3) N, resultant at t (read-only)");
   view("torques", &Particles::torque, false, "(n,3) N m (read-only)");
   view("applied_forces", &Particles::applied_force, true, "(n,3) N, constant external forces, writable");
-  sim.def_property_readonly("radii", [](py::object self) { return scalar_view(self.cast<Simulation&>().particles.radius, self, false); }, "(n,) m")
-      .def_property_readonly("masses", [](py::object self) { return scalar_view(self.cast<Simulation&>().particles.mass, self, false); }, "(n,) kg")
-      .def_property_readonly("ids", [](py::object self) { return scalar_view(self.cast<Simulation&>().particles.id, self, false); },
-                             "(n,) uint32, the particle of each row")
-      .def_property_readonly("material_indices",
-                             [](py::object self) { return scalar_view(self.cast<Simulation&>().particles.material, self, false); });
+  auto scalar = [&](const char* name, auto Particles::*member, const char* doc) {
+    sim.def_property_readonly(
+        name, [member](py::object self) {
+          Simulation& s = self.cast<Simulation&>();
+          return scalar_view(s.particles.*member, self, &s, false);
+        },
+        doc);
+  };
+  scalar("radii", &Particles::radius, "(n,) m");
+  scalar("masses", &Particles::mass, "(n,) kg");
+  scalar("ids", &Particles::id, "(n,) uint32, the particle of each row");
+  scalar("material_indices", &Particles::material, "(n,) uint16");
 
   m.def("load_scene", [](const std::string& path) {
     Scene scene = load_scene(path);

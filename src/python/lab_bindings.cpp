@@ -203,6 +203,7 @@ void bind_lab(py::module_& m) {
       .def(
           "run",
           [](TriaxialTest& test, py::object callback, std::uint64_t every) {
+            refuse_with_live_views(&test.sim(), "TriaxialTest.run");  // preparing or loading moves the arrays
             CallbackScope observer(test, std::move(callback), every);
             LabSignalScope signals;
             py::gil_scoped_release release;
@@ -228,7 +229,12 @@ void bind_lab(py::module_& m) {
           py::arg("stage"), py::arg("index") = 1, py::arg("callback") = py::none(), py::arg("every") = 1000,
           "Runs one stage (StageSpec, index into protocol.stages, or dict) on the model as it is, without series "
           "rows or checkpoints; returns the stage result")
-      .def("load_start_state", &TriaxialTest::load_start_state, py::arg("path"),
+      .def("load_start_state",
+           [](TriaxialTest& test, const std::string& path) {
+             refuse_with_live_views(&test.sim(), "TriaxialTest.load_start_state");
+             test.load_start_state(path);
+           },
+           py::arg("path"),
            "Loads a saved state (e.g. consolidated.state) into the model and the cell")
       .def("measure", &measures, "The triaxial measures now: dict, SI units (Pa, m, m^3, J)")
       .def_property_readonly("sim", &TriaxialTest::sim, py::return_value_policy::reference_internal,

@@ -102,9 +102,11 @@ TEST(Interrupt, PreparationStopsOnSigintWhileGrowingTheCloud) {
   ASSERT_TRUE(wait_until([&] { return fs::exists(d + "/manifest.json"); }, 30)) << read_file(log);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // placed, now growing
   run.signal(SIGINT);
-  // Expected: exit 3 within seconds, saying that there is nothing to resume yet.
+  // Expected: exit 3 within seconds, at the growth's own checkpoint, with the command that
+  // resumes it.
   EXPECT_EQ(run.wait(20), 3) << read_file(log);
   const std::string out = read_file(log);
-  EXPECT_NE(out.find("interrupted (signal 2) while growing the particle cloud"), std::string::npos) << out;
-  EXPECT_NE(out.find("nothing to resume"), std::string::npos) << out;
+  EXPECT_NE(out.find("interrupted (signal 2) while growing the particle cloud (growth step "), std::string::npos) << out;
+  EXPECT_NE(out.find("checkpoint " + d + "/checkpoints/preparation-progress.state written"), std::string::npos) << out;
+  EXPECT_NE(out.find("resume with: grainlab resume " + d), std::string::npos) << out;
 }

@@ -149,5 +149,5 @@ TEST(Packing, MalformedXyzrIsRejectedWithLineAndReason) {
     std::printf("  %s\n", message.c_str());
     EXPECT_NE(message.find(path + c.expected), std::string::npos) << "got: " << message << "\nexpected: " << c.expected;
   }
-  EXPECT_NE(rejection(read_xyzr, temp_path("does-not-exist.txt")).find("cannot open file"), std::string::npos);
+  EXPECT_NE(rejection(read_xyzr, temp_path("does-not-exist.txt")).find("no such file"), std::string::npos);
 }

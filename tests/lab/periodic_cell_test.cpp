@@ -449,3 +449,20 @@ TEST_F(PeriodicCell, WorkOfTheCellEqualsStoredPlusDissipatedEnergy) {
     EXPECT_LT(std::abs(balance - work), 0.01 * std::abs(work));
   }
 }
+
+// Reliability round three, class 13: a strain rate far beyond what the time step can follow
+// ends as a blow-up named with its stage and step, never as the engine's cell-size message
+// alone, nor as a stage that reached its stop with an impossible model.
+TEST_F(PeriodicCell, AnAbsurdStrainRateIsReportedAsABlowUpWithItsStageAndStep) {
+  for (const char* rate : {"1e6", "1e300"}) {
+    const std::string stages = std::string("[[stages]]\nname = \"crush\"\ntype = \"drained\"\naxial_strain_rate = ") + rate +
+                               "\n[stages.stop]\naxial_strain = 0.3\nmax_steps = 20000\n";
+    try {
+      run(std::string("absurd-") + rate, stages, "crush");
+      ADD_FAILURE() << "a strain rate of " << rate << " 1/s ran to its end";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("the simulation blew up in stage 'crush' at step "), std::string::npos) << what;
+    }
+  }
+}

@@ -136,25 +136,77 @@ every = 100
   for (const char* name : {"search-whole", "search-stopped"}) std::filesystem::remove_all(d + "/" + name);
   ASSERT_EQ(shell(kBinary + " run " + d + "/search.toml -o " + d + "/search-whole > " + d + "/search-whole.log 2>&1"), 0)
       << read(d + "/search-whole.log");
-  // Stopped by SIGINT as soon as the first trial's checkpoint is there (during the second trial).
+  // Stopped by SIGINT as soon as the first trial's end state is there (during the second trial).
   const std::string out = d + "/search-stopped";
   grainlab::test::Child run({kBinary, "run", d + "/search.toml", "-o", out}, out + ".log");
   ASSERT_TRUE(grainlab::test::wait_until(
-      [&] { return std::filesystem::exists(out + "/checkpoints/preparation.state"); }, 60))
+      [&] { return std::filesystem::exists(out + "/checkpoints/preparation-trial-001.state"); }, 60))
       << read(out + ".log");
   run.signal(SIGINT);
-  // Expected: exit 3, naming the checkpoint and the resume command; resume replays the first
-  // trial from the checkpoint, computes the second, and the specimen and the series are those of
-  // the run that never stopped, byte for byte.
+  // Expected: exit 3, naming the trial's own checkpoint and the resume command; resume replays
+  // the first trial from the checkpoint, goes on with the second from its step, and the specimen
+  // and the series are those of the run that never stopped, byte for byte.
   EXPECT_EQ(run.wait(60), 3) << read(out + ".log");
-  EXPECT_NE(read(out + ".log").find("the preparation resumes after compaction trial 1"), std::string::npos)
+  EXPECT_NE(read(out + ".log").find("while preparing the specimen ("), std::string::npos) << read(out + ".log");
+  EXPECT_NE(read(out + ".log").find("checkpoints/preparation-progress.state written"), std::string::npos)
       << read(out + ".log");
   EXPECT_NE(read(out + ".log").find("resume with: grainlab resume " + out), std::string::npos) << read(out + ".log");
   ASSERT_EQ(shell(kBinary + " resume " + out + " > " + out + ".resume.log 2>&1"), 0) << read(out + ".resume.log");
   EXPECT_NE(read(out + ".resume.log").find("(from the checkpoint)"), std::string::npos) << read(out + ".resume.log");
+  EXPECT_NE(read(out + ".resume.log").find("compaction trial 2: resumed at step"), std::string::npos)
+      << read(out + ".resume.log");
   EXPECT_TRUE(read(out + "/consolidated.state") == read(d + "/search-whole/consolidated.state"));
   EXPECT_TRUE(read(out + "/series.csv") == read(d + "/search-whole/series.csv"));
   EXPECT_FALSE(std::filesystem::exists(out + "/checkpoints/preparation.state"));  // not needed any more
   // The resumed preparation and the stages after it ran with the protocol's thread count.
   EXPECT_NE(read(out + "/manifest.json").find("\"threads\": 3"), std::string::npos) << read(out + "/manifest.json");
 }
+
+// Reliability round three: a preparation killed (SIGKILL) while it grows the cloud, resumed,
+// then killed again inside its compaction trial and resumed once more, ends with the specimen
+// and the series of a preparation that never stopped. The growth and the trial checkpoint on
+// the stages' schedule (output.checkpoint_every = 500 here: the first after 50 steps).
+TEST(Resume, PreparationKilledWhileGrowingAndInsideATrialResumesBitIdentical) {
+  const std::string d = dir();
+  std::string specimen = grainlab::test::kTinySpecimen;
+  specimen.replace(specimen.find("growth_steps = 2000"), 19, "growth_steps = 12000");
+  std::ofstream(d + "/killed-prep.toml") << specimen << R"(
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 5.0
+[stages.stop]
+max_steps = 500
+[output]
+every = 100
+checkpoint_every = 500
+)";
+  for (const char* name : {"killed-whole", "killed-prep"}) std::filesystem::remove_all(d + "/" + name);
+  ASSERT_EQ(shell(kBinary + " run " + d + "/killed-prep.toml -o " + d + "/killed-whole > " + d + "/killed-whole.log 2>&1"), 0)
+      << read(d + "/killed-whole.log");
+  const std::string out = d + "/killed-prep", progress = out + "/checkpoints/preparation-progress.state",
+                    grown = out + "/checkpoints/preparation.state";
+  const auto exists = [](const std::string& p) { return std::filesystem::exists(p); };
+  {
+    grainlab::test::Child run({kBinary, "run", d + "/killed-prep.toml", "-o", out}, out + ".log");
+    ASSERT_TRUE(grainlab::test::wait_until([&] { return exists(progress); }, 60)) << read(out + ".log");
+    ASSERT_FALSE(exists(grown)) << "the growth ended before the kill: make it longer";
+    run.signal(SIGKILL);
+    EXPECT_EQ(run.wait(20), 128 + SIGKILL);
+  }
+  {
+    grainlab::test::Child run({kBinary, "resume", out}, out + ".resume1.log");
+    ASSERT_TRUE(grainlab::test::wait_until([&] { return exists(grown) && exists(progress); }, 60))
+        << read(out + ".resume1.log");
+    run.signal(SIGKILL);
+    EXPECT_EQ(run.wait(20), 128 + SIGKILL);
+  }
+  EXPECT_NE(read(out + ".resume1.log").find("resuming the preparation from " + progress + ": growth step "),
+            std::string::npos) << read(out + ".resume1.log");
+  ASSERT_EQ(shell(kBinary + " resume " + out + " > " + out + ".resume2.log 2>&1"), 0) << read(out + ".resume2.log");
+  EXPECT_NE(read(out + ".resume2.log").find("compaction trial 1, in its"), std::string::npos) << read(out + ".resume2.log");
+  EXPECT_TRUE(read(out + "/consolidated.state") == read(d + "/killed-whole/consolidated.state"));
+  EXPECT_TRUE(read(out + "/series.csv") == read(d + "/killed-whole/series.csv"));
+  EXPECT_FALSE(exists(progress));  // not needed any more
+}
+

@@ -41,7 +41,7 @@ name = "in-cylinder"
 specimen = "cylinder"
 q_kPa = 60.0
 )");
-  const StudySpec study = load_study(file, StudyOptions{}, dir + "/run");
+  const StudySpec study = load_study(file, StudyOptions{});
   ASSERT_EQ(study.jobs.size(), 4u);
   for (const StudyJob& job : study.jobs) {
     const std::string path = grainlab::test::write_file(dir, job.name + ".toml", job.protocol_text);

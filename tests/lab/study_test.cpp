@@ -73,9 +73,10 @@ TEST(Study, RunsJobsSideBySideAndTheReportHoldsTheJobsNumbers) {
   const nlohmann::json state = load(d + "/study.json");
   ASSERT_EQ(state["jobs"].size(), 5u);  // two preparations, three tests
   for (const auto& job : state["jobs"]) EXPECT_EQ(job["status"], "done") << job.dump();
-  // Every test started from its specimen's consolidated state.
+  // Every test started from its specimen's consolidated state, named relative to the study
+  // directory (where the jobs run: the directory can be moved).
   const std::string test_protocol = grainlab::test::read_file(d + "/jobs/loose-q60.toml");
-  EXPECT_NE(test_protocol.find(d + "/runs/prepare-loose/consolidated.state"), std::string::npos) << test_protocol;
+  EXPECT_NE(test_protocol.find("state = 'runs/prepare-loose/consolidated.state'"), std::string::npos) << test_protocol;
 
   const nlohmann::json report = load(d + "/report/reproduction_figures/report-data.json");
   for (const char* name : {"dense", "loose"}) {

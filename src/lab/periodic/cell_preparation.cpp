@@ -94,15 +94,7 @@ nlohmann::json CellPreparation::run() {
   prep_grain.friction = 0.0;
   sim.materials = {prep_grain};
   place_gas(plan.diameters, std::cbrt(plan.solid_volume / kCellGasSolidFraction), random);
-  for (std::size_t i = 0; i < sim.particles.size(); ++i) {  // density (mass) scaling, off by default
-    sim.particles.mass[i] *= spec_.density_scaling;
-    sim.particles.inertia[i] *= spec_.density_scaling;
-  }
-  sim.settings.time_step = plan.time_step;
-  sim.settings.local_damping = spec_.local_damping;
-  set_verlet_skin(sim.settings, spec_.run, plan.d_min);
-  sim.settings.threads = spec_.run.threads;
-  sim.initialize();
+  initialize_placed_model(sim, spec_.density_scaling, plan.time_step, spec_.local_damping, spec_.run, plan.d_min);
   const Simulation gas = sim;
 
   // 3. Compaction to p'0 and the friction search for a target e0 (the same as the cylinder's).

@@ -38,7 +38,28 @@ SlurmSettings merged(SlurmSettings s, const SlurmOverrides& o) {
   return s;
 }
 
+bool has_control_character(const std::string& text) {
+  for (char c : text)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return true;
+  return false;
+}
+
+// Every value that goes into a job script is checked here, from the study file and the command
+// line alike: a script line is never more than the one option or word it was written for.
 void check(const SlurmSettings& s, const std::string& file) {
+  const auto plain = [&](const char* key, const std::string& value) {
+    if (value.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.,-") != std::string::npos)
+      throw ConfigError(fmt::format("{}: slurm {} '{}' is not a Slurm name (letters, digits, '_', '.', '-'; several "
+                                    "separated by ',')", file, key, value));
+  };
+  plain("partition", s.partition);
+  plain("account", s.account);
+  if (has_control_character(s.time_limit))
+    throw ConfigError(fmt::format("{}: slurm time limit must not contain control characters", file));
+  for (const std::string& line : s.sbatch_lines)
+    if (line.empty() || line[0] != '-' || has_control_character(line))
+      throw ConfigError(fmt::format("{}: slurm sbatch line must be one sbatch option on one line, e.g. \"--mem=8G\"",
+                                    file));
   if (!s.time_limit.empty()) {
     const auto minutes = slurm_time_limit_minutes(s.time_limit);
     if (!minutes) throw ConfigError(fmt::format("{}: slurm time limit '{}' is not in Slurm's format", file, s.time_limit));
@@ -132,10 +153,15 @@ std::vector<std::string> still_queued(const nlohmann::json& submissions) {
 int submit_study_to_slurm(const std::string& file, const std::string& directory, const SlurmSubmission& submission) {
   StudyOptions options = submission.study;
   // The threads of every job are its cpus: read the study's [slurm] table first.
-  SlurmSettings settings = merged(load_study(file, options, directory).slurm, submission.overrides);
+  SlurmSettings settings = merged(load_study(file, options).slurm, submission.overrides);
   check(settings, file);
   options.threads_per_job = settings.cpus_per_job;
   options.jobs = 0;
+  const std::string absolute = fs::absolute(directory).lexically_normal().string();
+  for (const std::string& path : {absolute, self_executable(), submission.report_script, submission.report_path})
+    if (has_control_character(path))
+      throw ConfigError(fmt::format("--slurm: the path '{}' holds a control character (a newline, a tab...); Slurm's "
+                                    "job scripts cannot name it safely: choose another", path));
   const OpenedStudy opened = open_study(file, directory, options, submission.resume, "slurm");
   const std::string& dir = opened.directory;
   if (opened.resumed) settings.cpus_per_job = opened.options.threads_per_job;  // the jobs' threads as started

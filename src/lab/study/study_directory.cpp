@@ -13,6 +13,12 @@ namespace fs = std::filesystem;
 
 bool is_study_directory(const std::string& directory) { return fs::is_regular_file(directory + "/study.json"); }
 
+bool holds_study_remains(const std::string& directory) {
+  std::error_code ec;
+  return !fs::exists(directory + "/protocol.toml", ec) &&
+         (fs::exists(directory + "/study.toml", ec) || fs::is_directory(directory + "/jobs", ec));
+}
+
 OpenedStudy open_study(const std::string& file, const std::string& directory, StudyOptions options, bool resume,
                        const std::string& scheduler) {
   std::error_code ec;
@@ -27,7 +33,10 @@ OpenedStudy open_study(const std::string& file, const std::string& directory, St
     throw ConfigError(fmt::format("{} already holds a study: continue it with 'grainlab study {} -o {} --resume' "
                                   "(or 'grainlab resume {}'), or choose another directory", directory, file, directory,
                                   directory));
-  if (!exists && resume) throw ConfigError(fmt::format("{}: no study to resume (no study.json)", directory));
+  if (!exists && resume) {
+    if (holds_study_remains(dir)) read_study_state(dir);  // says that study.json is missing
+    throw ConfigError(fmt::format("{}: no study to resume (no study.json)", directory));
+  }
   nlohmann::json stored;
   if (exists) {
     stored = read_study_state(dir);
@@ -47,7 +56,7 @@ OpenedStudy open_study(const std::string& file, const std::string& directory, St
   if (options.jobs <= 0) options.jobs = 1;
   if (options.threads_per_job <= 0)
     options.threads_per_job = std::max(1u, std::thread::hardware_concurrency() / static_cast<unsigned>(options.jobs));
-  opened.spec = load_study(file, options, dir);
+  opened.spec = load_study(file, options);
   opened.options = options;
   opened.resumed = exists;
   for (const char* sub : {"jobs", "logs", "runs"}) fs::create_directories(dir + "/" + sub);

@@ -29,5 +29,8 @@ OpenedStudy open_study(const std::string& file, const std::string& directory, St
                        const std::string& scheduler);
 
 bool is_study_directory(const std::string& directory);
+// A directory that held a study (its study.toml copy or jobs/) but has no study.json:
+// readers then say that study.json is missing, not that this is no run directory.
+bool holds_study_remains(const std::string& directory);
 
 }  // namespace grainlab

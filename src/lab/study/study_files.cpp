@@ -2,7 +2,9 @@
 
 #include <fcntl.h>
 #include <spawn.h>
+#include <signal.h>
 #include <sys/file.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -76,28 +78,50 @@ std::string self_executable() {
 
 namespace {
 
-// Starts `args` with the file actions given; search_path: look the program up on PATH.
-int spawn(const std::vector<std::string>& args, posix_spawn_file_actions_t& actions, bool search_path, pid_t& pid) {
+// Starts `args` with the file actions given; search_path: look the program up on PATH;
+// extra_environment: NAME=VALUE entries over ours.
+int spawn(const std::vector<std::string>& args, posix_spawn_file_actions_t& actions, bool search_path, pid_t& pid,
+          const std::vector<std::string>& extra_environment = {}) {
   std::vector<std::string> copy = args;
   std::vector<char*> argv;
   for (auto& a : copy) argv.push_back(a.data());
   argv.push_back(nullptr);
-  const int e = (search_path ? posix_spawnp : posix_spawn)(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  std::vector<std::string> extra = extra_environment;
+  std::vector<char*> envp;
+  for (auto& e : extra) envp.push_back(e.data());
+  for (char** e = environ; *e; ++e) {
+    bool replaced = false;
+    for (const std::string& x : extra) replaced = replaced || std::strncmp(*e, x.c_str(), x.find('=') + 1) == 0;
+    if (!replaced) envp.push_back(*e);
+  }
+  envp.push_back(nullptr);
+  const int e = (search_path ? posix_spawnp : posix_spawn)(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   return e;
 }
 
 }  // namespace
 
-pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log) {
+pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log, const std::string& working_directory) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  // The log is opened before the change of directory: `log` may be relative to ours.
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  if (!working_directory.empty()) posix_spawn_file_actions_addchdir_np(&actions, working_directory.c_str());
   pid_t pid = 0;
-  const int e = spawn(args, actions, false, pid);
+  const int e = spawn(args, actions, false, pid, {fmt::format("{}={}", kStopWithParentVariable, ::getpid())});
   if (e != 0) throw std::runtime_error(fmt::format("cannot start {}: {}", args.at(0), std::strerror(e)));
   return pid;
+}
+
+void apply_stop_with_parent() {
+  const char* parent = std::getenv(kStopWithParentVariable);
+  if (!parent || !*parent) return;
+  const long expected = std::strtol(parent, nullptr, 10);
+  ::unsetenv(kStopWithParentVariable);  // not passed on to this process's own children
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (::getppid() != static_cast<pid_t>(expected)) ::raise(SIGTERM);  // the parent died before the prctl
 }
 
 CommandResult run_captured(const std::vector<std::string>& args) {
@@ -144,7 +168,33 @@ int open_lock_file(const std::string& path) {
 }  // namespace
 
 nlohmann::json read_study_state(const std::string& study_dir) {
-  return nlohmann::json::parse(read_text_file(study_dir + "/study.json"));
+  const std::string path = study_dir + "/study.json";
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(path, ec)))
+    throw std::runtime_error(fmt::format("{}: study.json is missing: this directory held a study (its study.toml, "
+                                         "jobs/ or runs/ are here) but its job list is gone; start the study again in "
+                                         "a new directory", study_dir));
+  if (!fs::is_regular_file(fs::symlink_status(path, ec)))
+    throw std::runtime_error(fmt::format("{}: not a regular file", path));
+  nlohmann::json state;
+  try {
+    state = nlohmann::json::parse(read_text_file(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(fmt::format("{}: damaged (not JSON: {}); a study's job list cannot be rebuilt from it: "
+                                         "start the study again in a new directory", path, e.what()));
+  }
+  const auto problem = [&]() -> std::string {
+    if (!state.is_object()) return "not a JSON object";
+    if (!state.contains("options") || !state["options"].is_object()) return "no 'options' object";
+    if (!state["options"].contains("particles")) return "no 'options.particles'";
+    if (!state.contains("jobs") || !state["jobs"].is_array()) return "no 'jobs' array";
+    for (const auto& j : state["jobs"])
+      if (!j.is_object() || !j.contains("name") || !j["name"].is_string()) return "a job without a name";
+    return "";
+  }();
+  if (!problem.empty())
+    throw std::runtime_error(fmt::format("{}: damaged ({}); start the study again in a new directory", path, problem));
+  return state;
 }
 
 void update_study_state(const std::string& study_dir, const std::function<void(nlohmann::json&)>& change) {
@@ -155,7 +205,10 @@ void update_study_state(const std::string& study_dir, const std::function<void(n
       throw std::runtime_error(fmt::format("cannot lock {}/study.json.lock: {}", study_dir, std::strerror(errno)));
     }
   try {
-    nlohmann::json state = fs::exists(study_dir + "/study.json") ? read_study_state(study_dir) : nlohmann::json::object();
+    nlohmann::json state = fs::exists(study_dir + "/study.json")
+                               ? nlohmann::json::parse(read_text_file(study_dir + "/study.json"), nullptr, false)
+                               : nlohmann::json::object();
+    if (state.is_discarded()) throw std::runtime_error(fmt::format("{}/study.json: damaged (not JSON)", study_dir));
     change(state);
     write_file_atomically(study_dir + "/study.json", state.dump(2) + "\n");
   } catch (...) {

@@ -24,8 +24,20 @@ double epoch_seconds();
 
 // This grainlab executable (/proc/self/exe): the study runs its jobs with the same build.
 std::string self_executable();
-// Starts `args` with stdout and stderr appended to `log`.
-pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log);
+// Starts `args` with stdout and stderr appended to `log`, in `working_directory` when given.
+// A grainlab child is told to stop with its parent (kStopWithParentVariable): if this process
+// dies, even by SIGKILL, the child receives SIGTERM and stops at its checkpoint, so that no
+// orphan writes on in a run directory that a resumed study will take up.
+pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log,
+                   const std::string& working_directory = "");
+
+// The environment variable that carries the parent's pid to a child grainlab
+// (apply_stop_with_parent, in the child's main).
+inline constexpr const char* kStopWithParentVariable = "GRAINLAB_STOP_WITH_PARENT";
+
+// In a grainlab started by spawn_logged: asks the kernel for SIGTERM when the parent dies
+// (prctl PR_SET_PDEATHSIG), and raises it at once if the parent is already gone.
+void apply_stop_with_parent();
 // Runs `args` (searched on PATH) to its end: its exit code (127 when it cannot start) and its
 // standard output; its standard error goes to ours.
 struct CommandResult { int exit_code; std::string output; };
@@ -36,6 +48,8 @@ int wait_for_exit(pid_t pid);
 // study.json, read and changed under an exclusive lock (study.json.lock) so that jobs run by a
 // cluster, each its own process, update their own entries without losing the others'.
 void update_study_state(const std::string& study_dir, const std::function<void(nlohmann::json&)>& change);
+// Throws std::runtime_error naming study.json and what is wrong with it when it is missing,
+// not JSON, or lacks the keys every study has (options, jobs).
 nlohmann::json read_study_state(const std::string& study_dir);
 
 // The study directory's advisory lock (study.lock), held for the life of the process:

@@ -11,6 +11,7 @@
 #include <optional>
 #include <thread>
 
+#include "io/run_directory.hpp"
 #include "io/toml_reader.hpp"
 #include "lab/study/study_files.hpp"
 #include "util/interrupt.hpp"
@@ -19,21 +20,53 @@ namespace grainlab {
 
 namespace fs = std::filesystem;
 
+void wait_for_earlier_writer(const std::string& run, const std::string& name) {
+  std::string holder = run_directory_holder(run);
+  if (holder.empty()) return;
+  fmt::print("study: {}: its run directory is held by pid {} (a job of an earlier session, stopping at its "
+             "checkpoint): waiting for it\n", name, holder);
+  std::fflush(stdout);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(kEarlierWriterWaitSeconds);
+  while (!(holder = run_directory_holder(run)).empty()) {
+    if (interrupt_signal().load() != 0)
+      throw Interrupted{interrupt_signal().load(), "", fmt::format("while waiting for pid {} to leave {}", holder, run)};
+    if (std::chrono::steady_clock::now() > until)
+      throw std::runtime_error(fmt::format("study job {}: {} is still held by pid {} after {} s; stop that process "
+                                           "(kill -TERM {}: it checkpoints) and resume the study", name, run, holder,
+                                           kEarlierWriterWaitSeconds, holder));
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+}
+
 std::vector<std::string> study_job_command(const std::string& study_dir, const StudyJob& job, const std::string& self) {
   const std::string run = study_dir + "/runs/" + job.name;
   // The specimens share one compaction-trial cache (lab/triaxial/compaction_trial_cache.hpp).
   std::vector<std::string> cache;
   if (job.kind == StudyJob::Kind::preparation) cache = {"--trial-cache", study_dir + "/trials"};
+  // A process of an earlier session may still hold the run directory (it stops at its
+  // checkpoint when its study dies: spawn_logged); its checkpoint is looked for once it is gone.
+  wait_for_earlier_writer(run, job.name);
   std::vector<std::string> command;
   std::error_code ec;
   if (fs::exists(run + "/checkpoints", ec) && !fs::is_empty(run + "/checkpoints", ec)) {
     command = {self, "resume", run};
   } else {
-    fs::remove_all(run, ec);
-    command = {self, "run", study_dir + "/jobs/" + job.name + ".toml", "-o", run};
+    // A run that never reached a checkpoint starts again; `run --overwrite` removes its files
+    // under the run directory's lock, so that two writers can never meet in it.
+    command = {self, "run", "jobs/" + job.name + ".toml", "-o", run, "--overwrite"};
   }
   command.insert(command.end(), cache.begin(), cache.end());
   return command;
+}
+
+std::vector<std::string> missing_job_outputs(const std::string& study_dir, const StudyJob& job) {
+  std::vector<std::string> names{"summary.json", "series.csv"};
+  if (job.kind == StudyJob::Kind::preparation) names.push_back("consolidated.state");
+  std::vector<std::string> missing;
+  std::error_code ec;
+  for (const std::string& n : names)
+    if (!fs::is_regular_file(study_dir + "/runs/" + job.name + "/" + n, ec)) missing.push_back("runs/" + job.name + "/" + n);
+  return missing;
 }
 
 StudySpec load_started_study(const std::string& study_dir) {
@@ -44,7 +77,7 @@ StudySpec load_started_study(const std::string& study_dir) {
   if (!o.at("particles").is_null()) options.particles = o.at("particles").get<long long>();
   options.threads_per_job = o.value("threads_per_job", 0);
   options.jobs = o.value("jobs", 1);
-  return load_study(study_dir + "/study.toml", options, study_dir);
+  return load_study(study_dir + "/study.toml", options);
 }
 
 namespace {
@@ -70,13 +103,17 @@ int run_study_job(const std::string& directory, const std::string& name) {
   if (!job) throw ConfigError(fmt::format("{}: the study has no job named '{}'", directory, name));
   nlohmann::json state = read_study_state(dir);
   if (const nlohmann::json* entry = job_entry(state, name); entry && entry->value("status", "") == "done") {
-    fmt::print("study job {}: already done\n", name);
-    return 0;
+    const std::vector<std::string> missing = missing_job_outputs(dir, *job);
+    if (missing.empty()) {
+      fmt::print("study job {}: already done\n", name);
+      return 0;
+    }
+    fmt::print("study job {}: done before, but {} is gone: running it again\n", name, missing.front());
   }
   if (job->depends_on >= 0) {
     const std::string& specimen_job = spec.jobs[job->depends_on].name;
     const nlohmann::json* entry = job_entry(state, specimen_job);
-    if (!entry || entry->value("status", "") != "done")
+    if (!entry || entry->value("status", "") != "done" || !missing_job_outputs(dir, spec.jobs[job->depends_on]).empty())
       throw std::runtime_error(fmt::format("study job {}: its specimen ({}) is not prepared", name, specimen_job));
   }
 
@@ -100,7 +137,7 @@ int run_study_job(const std::string& directory, const std::string& name) {
   fmt::print("study job {}: {} ({})\n", name, args[1] == "resume" ? "resumed from its checkpoint" : "started", log);
   std::fflush(stdout);
 
-  const pid_t pid = spawn_logged(args, log);
+  const pid_t pid = spawn_logged(args, log, dir);
   bool passed_on = false;
   int code = -1;
   for (;;) {

@@ -10,10 +10,24 @@
 
 namespace grainlab {
 
+// How long a job waits for an earlier session's process to leave its run directory.
+inline constexpr int kEarlierWriterWaitSeconds = 600;
+
+// Waits until no process holds the run directory `run` (its lock, io/run_directory.hpp);
+// throws after kEarlierWriterWaitSeconds, Interrupted on SIGINT/SIGTERM.
+void wait_for_earlier_writer(const std::string& run, const std::string& name);
+
 // The command that runs (or resumes, where it has a checkpoint) a job of the study in
-// `study_dir` with the grainlab executable `self`. A run directory that never reached a
-// checkpoint is the study's own and is removed first.
+// `study_dir` with the grainlab executable `self`, to be started in `study_dir` (its protocol's
+// paths are relative to it: a study directory can be moved). A run directory that never
+// reached a checkpoint is started again with --overwrite. Waits first for an earlier session's
+// process to leave the run directory.
 std::vector<std::string> study_job_command(const std::string& study_dir, const StudyJob& job, const std::string& self);
+
+// The outputs a finished job leaves in its run directory that are no longer there (summary.json,
+// series.csv; a preparation's consolidated.state): a job marked done with any missing is run
+// again.
+std::vector<std::string> missing_job_outputs(const std::string& study_dir, const StudyJob& job);
 
 // The study as it was started in `study_dir` (its copy of the study file, its variant, size
 // and threads).

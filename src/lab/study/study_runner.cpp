@@ -52,6 +52,13 @@ class StudyRun {
         s.wall_seconds = j.value("wall_seconds", 0.0);
         s.sessions = j.value("sessions", 0);
         if (s.status != "done") s.status = "pending";  // unfinished work is retried on resume
+        // A finished job whose outputs were deleted since is run again (its results are the
+        // same bits: nothing in a run depends on when it ran).
+        if (const auto missing = missing_job_outputs(dir_, spec_.jobs[at]); s.status == "done" && !missing.empty()) {
+          s.status = "pending";
+          if (!options_.quiet)
+            fmt::print("study: {} was done, but {} is gone: it runs again\n", spec_.jobs[at].name, missing.front());
+        }
       }
     previous_wall_ = stored_.value("wall_seconds", 0.0);
   }
@@ -65,6 +72,7 @@ class StudyRun {
     Clock::time_point start;
     int threads;
     bool regrowing = false;  // stopped at a checkpoint to go on with more threads
+    std::string newest_checkpoint_at_start;  // the takeover waits for a newer one (this session's)
   };
   int index_of(const std::string& name) const {
     for (std::size_t k = 0; k < spec_.jobs.size(); ++k)
@@ -73,6 +81,16 @@ class StudyRun {
   }
   std::string run_dir(std::size_t k) const { return dir_ + "/runs/" + spec_.jobs[k].name; }
   std::string log_path(std::size_t k) const { return dir_ + "/logs/" + spec_.jobs[k].name + ".log"; }
+  // The newest stage checkpoint's name in job k's run directory ("" if none).
+  std::string newest_checkpoint(std::size_t k) const {
+    std::string newest;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(run_dir(k) + "/checkpoints", ec)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("step-", 0) == 0 && n.size() > 6 && n.compare(n.size() - 6, 6, ".state") == 0) newest = std::max(newest, n);
+    }
+    return newest;
+  }
   void start(std::size_t k, int threads = 0);
   void finished(const Running& r, int code);
   void regrow_in_the_tail();
@@ -104,7 +122,8 @@ void StudyRun::start(std::size_t k, int threads) {
     std::ofstream log(log_path(k), std::ios::app);
     log << fmt::format("=== grainlab study: {} {} ({}{})\n", args[1], job.name, job_kind_name(job.kind), more_threads);
   }
-  running_.push_back({spawn_logged(args, log_path(k)), k, Clock::now(), threads});
+  // Started in the study directory: the jobs' protocols name their start states relative to it.
+  running_.push_back({spawn_logged(args, log_path(k), dir_), k, Clock::now(), threads, false, newest_checkpoint(k)});
   states_[k].status = "running";
   ++states_[k].sessions;
   if (!options_.quiet)
@@ -140,16 +159,18 @@ int StudyRun::free_threads() const {
 // The tail of a study: nothing left to start, and cores idle. A running test that has written a
 // checkpoint is stopped there (SIGTERM) and resumed at once with the idle threads as well; its
 // results do not depend on the thread count or on the resume (tests/lab/resume_test.cpp). Once
-// per job; preparations are left alone (they would restart their current compaction trial).
+// per job; preparations are left alone (the periodic cell's would start again).
 void StudyRun::regrow_in_the_tail() {
   for (const JobState& s : states_)
     if (s.status == "pending") return;
   if (free_threads() < 1) return;
   for (Running& r : running_) {
     if (r.regrowing || regrown_[r.job] || spec_.jobs[r.job].kind != StudyJob::Kind::test) continue;
-    std::error_code ec;
-    const std::string checkpoints = run_dir(r.job) + "/checkpoints";
-    if (!fs::is_directory(checkpoints, ec) || fs::is_empty(checkpoints, ec)) continue;
+    // Only once the job has written a checkpoint of its own, in this session: then it has
+    // passed its start-up (its signal handlers are in place) and stops at its newest step. A
+    // checkpoint of an earlier session is not enough (a just-resumed job would die of it).
+    const std::string newest = newest_checkpoint(r.job);
+    if (newest.empty() || newest <= r.newest_checkpoint_at_start) continue;
     r.regrowing = true;
     regrown_[r.job] = true;
     if (!options_.quiet)
@@ -223,8 +244,7 @@ int StudyRun::run() {
       }
       running_.clear();
       save();
-      fmt::print(stderr, "study interrupted (signal {}): every running job stopped at its checkpoint (a preparation after\n"
-                         "its last finished compaction trial).\n"
+      fmt::print(stderr, "study interrupted (signal {}): every running job stopped at its checkpoint.\n"
                          "resume with: grainlab study {} -o {} --resume\n", signal, spec_.file, dir_);
       return 3;
     }
@@ -292,7 +312,8 @@ int write_study_report(const std::string& dir, const std::string& script, const 
 }
 
 int report_study(const std::string& directory, const StudyRunOptions& options) {
-  if (!is_study_directory(directory)) throw ConfigError(fmt::format("{}: no study here (no study.json)", directory));
+  if (!is_study_directory(directory) && !holds_study_remains(directory))
+    throw ConfigError(fmt::format("{}: no study here (no study.json)", directory));
   const std::string dir = std::filesystem::absolute(directory).lexically_normal().string();
   std::vector<std::string> unfinished;
   update_study_state(dir, [&](nlohmann::json& s) {

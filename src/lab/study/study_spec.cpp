@@ -1,5 +1,11 @@
 #include "lab/study/study_spec.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -8,6 +14,7 @@
 #include <sstream>
 
 #include "io/toml_reader.hpp"
+#include "lab/triaxial/preparation.hpp"
 #include "lab/triaxial/protocol.hpp"
 
 namespace grainlab {
@@ -66,7 +73,7 @@ SlurmSettings read_slurm_settings(TableReader& t) {
 
 }  // namespace
 
-StudySpec load_study(const std::string& file, const StudyOptions& options, const std::string& directory) {
+StudySpec load_study(const std::string& file, const StudyOptions& options) {
   toml::table root = parse_toml_file(file);
   StudySpec study;
   study.file = file;
@@ -100,11 +107,19 @@ StudySpec load_study(const std::string& file, const StudyOptions& options, const
   shared.erase("specimen");
   shared.erase("compaction_servo");
 
-  const std::string runs = std::filesystem::absolute(directory).string() + "/runs";
   std::set<std::string> names;
   auto add_name = [&](const std::string& key, const std::string& name) {
     check_name(file, key, name);
     if (!names.insert(name).second) throw ConfigError(fmt::format("{}: key '{}': the name '{}' is used twice", file, key, name));
+  };
+  // Job names share one folder (jobs/, logs/, runs/): a test may not take a preparation's.
+  std::set<std::string> job_names;
+  auto add_job_name = [&](const std::string& key, const std::string& name) {
+    if (!job_names.insert(name).second)
+      throw ConfigError(fmt::format("{}: key '{}': '{}' is already the name of a job of this study (the preparation "
+                                    "of specimen '{}' is the job 'prepare-{}'); choose another name",
+                                    file, key, name, name.substr(name.rfind("prepare-", 0) == 0 ? 8 : 0),
+                                    name.substr(name.rfind("prepare-", 0) == 0 ? 8 : 0)));
   };
 
   // Preparations: protocol + [specimen] (the study's defaults, then the specimen's keys); no stages.
@@ -112,6 +127,7 @@ StudySpec load_study(const std::string& file, const StudyOptions& options, const
   for (auto& t : reader.tables("specimens")) {
     const std::string name = t.string("name");
     add_name("specimens.name", name);
+    add_job_name("specimens.name", "prepare-" + name);
     StudyJob job;
     job.name = "prepare-" + name;
     job.kind = StudyJob::Kind::preparation;
@@ -139,6 +155,7 @@ StudySpec load_study(const std::string& file, const StudyOptions& options, const
   for (auto& t : reader.tables("tests")) {
     const std::string name = t.string("name");
     add_name("tests.name", name);
+    add_job_name("tests.name", name);
     StudyJob job;
     job.name = name;
     job.kind = StudyJob::Kind::test;
@@ -173,33 +190,57 @@ StudySpec load_study(const std::string& file, const StudyOptions& options, const
       t.mark_used("protocol");
     }
     t.reject_unknown_keys();
-    toml::table start{{"state", runs + "/" + study.jobs[job.depends_on].name + "/consolidated.state"}};
+    // Relative to the study directory, where every job runs: the directory may be moved.
+    toml::table start{{"state", "runs/" + study.jobs[job.depends_on].name + "/consolidated.state"}};
     if (const auto b = boundary_of.find(job.specimen); b != boundary_of.end()) start.insert_or_assign("boundary", b->second);
     p.insert_or_assign("start", start);
     p.insert_or_assign("stages", stages);
     job.protocol_text = to_text(p);
     study.jobs.push_back(std::move(job));
   }
+  if (study.jobs.size() == preparations)
+    reader.fail("tests", "no [[tests]]: a study runs at least one test (an array of tables, [[tests]] with name, "
+                         "specimen and q_kPa; see docs/study-reference.md)");
   root.erase("stages");
   reader.mark_used("stages");
   reader.mark_used("protocol");
   reader.mark_used("report");  // read by the report (scripts/study_report.py)
   reader.reject_unknown_keys();
 
-  // Each job's protocol through the protocol reader, before any work.
-  const std::string check_dir = std::filesystem::temp_directory_path().string() + fmt::format("/grainlab-study-check-{}", ::getpid());
-  std::filesystem::create_directories(check_dir);
+  // Each job's protocol through the protocol reader, before any work, in a private folder
+  // (mkdtemp: a fresh name, mode 0700; nothing planted in advance is followed), and each
+  // preparation's size through the run's own limits.
+  std::string check_dir = std::filesystem::temp_directory_path().string() + "/grainlab-study-check-XXXXXX";
+  if (!::mkdtemp(check_dir.data()))
+    throw std::runtime_error(fmt::format("cannot create a folder for checking the jobs under {}: {}",
+                                         std::filesystem::temp_directory_path().string(), std::strerror(errno)));
+  struct RemovedAtEnd {
+    std::string dir;
+    ~RemovedAtEnd() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  } removed{check_dir};
   for (const StudyJob& job : study.jobs) {
     const std::string path = check_dir + "/" + job.name + ".toml";
-    std::ofstream(path) << job.protocol_text;
+    {
+      const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+      if (fd < 0) throw std::runtime_error(fmt::format("cannot write {}: {}", path, std::strerror(errno)));
+      const bool written = ::write(fd, job.protocol_text.data(), job.protocol_text.size()) ==
+                           static_cast<ssize_t>(job.protocol_text.size());
+      ::close(fd);
+      if (!written) throw std::runtime_error(fmt::format("cannot write {}", path));
+    }
     try {
-      load_protocol(path);
+      const ProtocolSpec protocol = load_protocol(path);
+      if (protocol.specimen) check_specimen_size(protocol);
     } catch (const ConfigError& e) {
-      std::filesystem::remove_all(check_dir);
-      throw ConfigError(fmt::format("{}: job '{}' ({}): {}", file, job.name, job_kind_name(job.kind), e.what()));
+      // Named by the study file and the job: the checked copy is gone when the message is read.
+      std::string why = e.what();
+      if (why.rfind(path + ":", 0) == 0) why = "its protocol" + why.substr(path.size());
+      throw ConfigError(fmt::format("{}: job '{}' ({}): {}", file, job.name, job_kind_name(job.kind), why));
     }
   }
-  std::filesystem::remove_all(check_dir);
   return study;
 }
 

@@ -36,10 +36,12 @@ struct StudySpec {
   SlurmSettings slurm;         // [slurm]: how the jobs go to a Slurm cluster (--slurm)
 };
 
-// Reads and validates a study; `directory` is where its jobs will run (test protocols start
-// from the preparations' saved states there). Every generated protocol is checked with the
-// protocol reader before anything runs; errors name the study file, the job and the key.
-StudySpec load_study(const std::string& file, const StudyOptions& options, const std::string& directory);
+// Reads and validates a study. Its jobs run in the study directory, and test protocols start
+// from the preparations' saved states named relative to it (runs/prepare-NAME/consolidated.state),
+// so that a study directory can be moved. Every generated protocol is checked with the
+// protocol reader, and every preparation's size with the run's limits, before anything runs;
+// errors name the study file, the job and the key.
+StudySpec load_study(const std::string& file, const StudyOptions& options);
 
 const char* job_kind_name(StudyJob::Kind kind);
 

@@ -10,6 +10,7 @@
 #include "lab/study/slurm_submit.hpp"
 #include "lab/study/study_directory.hpp"
 #include "lab/study/study_files.hpp"
+#include "lab/study/study_job.hpp"
 
 namespace grainlab {
 
@@ -54,7 +55,8 @@ const SlurmState* state_of(const std::map<std::string, SlurmState>& states, cons
 }  // namespace
 
 int print_study_status(const std::string& directory) {
-  if (!is_study_directory(directory)) throw ConfigError(fmt::format("{}: no study here (no study.json)", directory));
+  if (!is_study_directory(directory) && !holds_study_remains(directory))
+    throw ConfigError(fmt::format("{}: no study here (no study.json)", directory));
   const nlohmann::json state = read_study_state(directory);
   std::map<std::string, std::string> slurm_ids;  // study job -> its Slurm job, latest submission
   const std::string submissions_path = directory + "/slurm/submissions.json";
@@ -82,6 +84,15 @@ int print_study_status(const std::string& directory) {
     }
     const std::string log = directory + "/logs/" + name + ".log";
     std::string progress = status == "done" ? fmt::format("{:.0f} s", j.value("wall_seconds", 0.0)) : last_log_line(log);
+    if (status == "done") {
+      StudyJob job;
+      job.name = name;
+      job.kind = j.value("kind", "") == "preparation" ? StudyJob::Kind::preparation : StudyJob::Kind::test;
+      if (const auto missing = missing_job_outputs(directory, job); !missing.empty()) {
+        progress = fmt::format("but {} is gone: a resume runs it again", missing.front());
+        ++unfinished;
+      }
+    }
     if (status == "failed") progress = "failed: see " + log + ": " + last_log_line(log);
     fmt::print("  {:<24} {:<11} {:<12} {}{}\n", name, j.value("kind", ""), status, slurm_text, progress);
   }

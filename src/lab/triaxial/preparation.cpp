@@ -20,6 +20,8 @@ namespace grainlab {
 
 namespace {
 constexpr double kPa = 1e3;
+// The cloud is placed at 1/0.8 of its size, then compressed affinely to full size.
+constexpr double kPlacementScale = 1.25;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 }  // namespace
 SpecimenPreparation::SpecimenPreparation(const ProtocolSpec& spec, TriaxialWing& wing, StageRunner& runner, bool quiet)
@@ -29,7 +31,6 @@ nlohmann::json SpecimenPreparation::run() {
   const SpecimenSpec& s = *spec_.specimen;
   const auto start = Clock::now();
   Random random{s.seed};
-  const double void_ratio_for_size = s.target_void_ratio.value_or(0.6);
 
   // 1. Particle sizes from the grading curve, and the specimen they make.
   const SpecimenPlan plan = plan_specimen(spec_, random);
@@ -53,6 +54,8 @@ nlohmann::json SpecimenPreparation::run() {
 
   Saved saved;
   const bool resumed = resume && load_checkpoint(saved);
+  // A checkpoint inside the growth or inside a trial (preparation_checkpoint.cpp).
+  if (resume) progress_ = load_progress(resumed);
   Simulation grown;
   std::uint64_t growth_total = 0;
   if (resumed) {
@@ -60,89 +63,22 @@ nlohmann::json SpecimenPreparation::run() {
     random.state = saved.random_state;
     growth_total = saved.growth_total;
   } else {
-    // 2. Random non-overlapping cloud: full-size solid fraction 0.5 in the container, particles
-    //    placed at 0.8 of their size (solid fraction 0.26), then the cloud and the container are
-    //    compressed affinely to full size (equivalent to PFC's radius expansion), frictionless.
-    const double phi_target = 1.0 / (1.0 + void_ratio_for_size);
-    const double scale_loose = std::cbrt(phi_target / 0.5);
-    const double placement_scale = 1.25;
-    const double radius_c = 0.5 * diameter * scale_loose * placement_scale;
-    const double height_c = s.height_to_diameter * diameter * scale_loose * placement_scale;
-
-    sim = Simulation{};
-    Material prep_grain = spec_.grain;
-    prep_grain.friction = 0.0;
-    sim.materials = {prep_grain, spec_.wall};
-    lab.grain_friction = spec_.grain.friction;
-    lab.density_scaling = spec_.density_scaling;
-    lab.cell = TriaxialCell::create(sim, radius_c, 0.0, height_c, 1);
-    {
-      // Uniform grid for the overlap test; cell edge = d_max.
-      const int nxy = std::max(1, static_cast<int>(2 * radius_c / d_max));
-      const int nz = std::max(1, static_cast<int>(height_c / d_max));
-      std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(nxy) * nxy * nz);
-      auto cell_of = [&](const Vec3& x, int& i, int& j, int& k) {
-        i = std::clamp(static_cast<int>((x.x + radius_c) / (2 * radius_c) * nxy), 0, nxy - 1);
-        j = std::clamp(static_cast<int>((x.y + radius_c) / (2 * radius_c) * nxy), 0, nxy - 1);
-        k = std::clamp(static_cast<int>(x.z / height_c * nz), 0, nz - 1);
-      };
-      for (double d : diameters) {
-        if (const int signal = interrupt_signal().load()) throw Interrupted{signal, "", "while placing the particles"};
-        const double r = 0.5 * d;
-        bool placed = false;
-        for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
-          const double rx = (2 * random.uniform() - 1) * (radius_c - r), ry = (2 * random.uniform() - 1) * (radius_c - r);
-          if (rx * rx + ry * ry > (radius_c - r) * (radius_c - r)) continue;
-          const Vec3 x{rx, ry, r + random.uniform() * (height_c - 2 * r)};
-          int ci, cj, ck;
-          cell_of(x, ci, cj, ck);
-          bool free = true;
-          for (int k = std::max(0, ck - 1); k <= std::min(nz - 1, ck + 1) && free; ++k)
-            for (int j = std::max(0, cj - 1); j <= std::min(nxy - 1, cj + 1) && free; ++j)
-              for (int i = std::max(0, ci - 1); i <= std::min(nxy - 1, ci + 1) && free; ++i)
-                for (std::uint32_t q : grid[(static_cast<std::size_t>(k) * nxy + j) * nxy + i]) {
-                  const double reach = r + sim.particles.radius[q];
-                  if (norm2(sim.particles.position[q] - x) < reach * reach) { free = false; break; }
-                }
-          if (!free) continue;
-          grid[(static_cast<std::size_t>(ck) * nxy + cj) * nxy + ci].push_back(static_cast<std::uint32_t>(sim.particles.size()));
-          sim.particles.add(x, r, {}, {}, 0, spec_.grain.density);
-          placed = true;
-        }
-        if (!placed) throw std::runtime_error("specimen generation: could not place a particle without overlap");
-      }
+    std::uint64_t growth_done = 0;
+    if (progress_ && progress_->growth) {  // stopped while growing: on from its step
+      sim = std::move(progress_->model);
+      apply_run_settings(sim, spec_.run);
+      restore_lab_state(progress_->lab_bytes);
+      random.state = progress_->random_state;
+      growth_done = progress_->growth_steps_done;
+      progress_.reset();
+    } else {
+      place_cloud(plan, random);
     }
-    for (std::size_t i = 0; i < sim.particles.size(); ++i) {  // density (mass) scaling, off by default
-      sim.particles.mass[i] *= spec_.density_scaling;
-      sim.particles.inertia[i] *= spec_.density_scaling;
-    }
-    sim.settings.time_step = plan.time_step;
-    sim.settings.local_damping = spec_.local_damping;
-    set_verlet_skin(sim.settings, spec_.run, d_min);
-    sim.settings.threads = spec_.run.threads;
-    sim.initialize();
-
-    // Affine compression of the cloud and the container by 1/placement_scale.
-    const std::uint64_t growth_steps = s.growth_steps;
-    const double factor_per_step = std::pow(1.0 / placement_scale, 1.0 / static_cast<double>(growth_steps));
-    for (std::uint64_t k = 0; k < growth_steps; ++k) {
-      if (const int signal = interrupt_signal().load()) throw Interrupted{signal, "", "while growing the particle cloud"};
-      const double z_mid = 0.5 * (sim.walls[lab.cell.bottom].point.z + sim.walls[lab.cell.top].point.z);
-      for (Vec3& x : sim.particles.position) {
-        x.x *= factor_per_step;
-        x.y *= factor_per_step;
-        x.z = z_mid + (x.z - z_mid) * factor_per_step;
-      }
-      const double dt = sim.settings.time_step;
-      const double half_height = 0.5 * lab.cell.height(sim);
-      sim.walls[lab.cell.bottom].normal_velocity = half_height * (1 - factor_per_step) / dt;
-      sim.walls[lab.cell.top].normal_velocity = half_height * (1 - factor_per_step) / dt;
-      sim.walls[lab.cell.lateral].radius_rate = -lab.cell.radius(sim) * (1 - factor_per_step) / dt;
-      sim.advance();
-    }
-    for (Wall& w : sim.walls) w.normal_velocity = w.radius_rate = 0.0;
+    grow_cloud(growth_done, random.state);
     grown = sim;
     growth_total = sim.step;
+    // The grown cloud is checkpointed at once: a stop in the first trial resumes there.
+    write_checkpoint(grown, random.state, growth_total, 0, nullptr);
   }
 
   // 3. Isotropic compaction to p'0 with a compaction friction; friction search for a target e0.
@@ -241,14 +177,127 @@ nlohmann::json SpecimenPreparation::run() {
 void SpecimenPreparation::compaction_trial(const Simulation& grown, double friction, Simulation& out,
                                            PreparationTrial& trial) {
   const auto start = Clock::now();
+  const std::size_t k = trials.size();
   Simulation keep = std::move(sim);
-  sim = grown;
-  const std::uint64_t step0 = sim.step;
-  run_compaction_trial(runner_, sim, spec_, friction, lab.grain_friction);  // lab/friction_search
+  // A trial stopped at a checkpoint of its own goes on from there (the same bits).
+  std::optional<CompactionTrialResume> resumed;
+  if (progress_ && !progress_->growth && progress_->trial == k && progress_->friction == friction) {
+    sim = std::move(progress_->model);
+    apply_run_settings(sim, spec_.run);
+    restore_lab_state(progress_->lab_bytes);
+    resumed = CompactionTrialResume{progress_->phase, progress_->runtime};
+    if (!quiet_) fmt::print("  compaction trial {}: resumed at step {}\n", k + 1, sim.step);
+  } else {
+    sim = grown;
+  }
+  progress_.reset();
+  const std::uint64_t step0 = grown.step;
+  runner_.preparation_checkpoint = [&](const StageSpec& stage, const StageState& runtime) {
+    return write_progress_trial(k, friction, stage.name == kReequilibrationStageName ? 1 : 0, runtime);
+  };
+  struct Unhook {
+    StageRunner& runner;
+    ~Unhook() { runner.preparation_checkpoint = nullptr; }
+  } unhook{runner_};
+  run_compaction_trial(runner_, sim, spec_, friction, lab.grain_friction, resumed ? &*resumed : nullptr);
   const TriaxialMeasures m = wing_.measure();
   trial = {friction, m.void_ratio_chamber, m.void_ratio_interior, sim.step - step0, seconds_since(start)};
   out = std::move(sim);
   sim = std::move(keep);
+}
+
+// 2. Random non-overlapping cloud: full-size solid fraction 0.5 in the container, particles
+//    placed at 0.8 of their size (solid fraction 0.26), then (grow_cloud) the cloud and the
+//    container are compressed affinely to full size (equivalent to PFC's radius expansion),
+//    frictionless.
+void SpecimenPreparation::place_cloud(const SpecimenPlan& plan, Random& random) {
+  const SpecimenSpec& s = *spec_.specimen;
+  const double d_max = plan.d_max, diameter = plan.diameter;
+  const double phi_target = 1.0 / (1.0 + s.target_void_ratio.value_or(0.6));
+  const double scale_loose = std::cbrt(phi_target / 0.5);
+  const double radius_c = 0.5 * diameter * scale_loose * kPlacementScale;
+  const double height_c = s.height_to_diameter * diameter * scale_loose * kPlacementScale;
+
+  sim = Simulation{};
+  Material prep_grain = spec_.grain;
+  prep_grain.friction = 0.0;
+  sim.materials = {prep_grain, spec_.wall};
+  lab.grain_friction = spec_.grain.friction;
+  lab.density_scaling = spec_.density_scaling;
+  lab.cell = TriaxialCell::create(sim, radius_c, 0.0, height_c, 1);
+  {
+    // Uniform grid for the overlap test; cell edge = d_max.
+    const int nxy = std::max(1, static_cast<int>(2 * radius_c / d_max));
+    const int nz = std::max(1, static_cast<int>(height_c / d_max));
+    std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(nxy) * nxy * nz);
+    auto cell_of = [&](const Vec3& x, int& i, int& j, int& k) {
+      i = std::clamp(static_cast<int>((x.x + radius_c) / (2 * radius_c) * nxy), 0, nxy - 1);
+      j = std::clamp(static_cast<int>((x.y + radius_c) / (2 * radius_c) * nxy), 0, nxy - 1);
+      k = std::clamp(static_cast<int>(x.z / height_c * nz), 0, nz - 1);
+    };
+    for (double d : plan.diameters) {
+      if (const int signal = interrupt_signal().load()) throw Interrupted{signal, "", "while placing the particles"};
+      const double r = 0.5 * d;
+      bool placed = false;
+      for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
+        const double rx = (2 * random.uniform() - 1) * (radius_c - r), ry = (2 * random.uniform() - 1) * (radius_c - r);
+        if (rx * rx + ry * ry > (radius_c - r) * (radius_c - r)) continue;
+        const Vec3 x{rx, ry, r + random.uniform() * (height_c - 2 * r)};
+        int ci, cj, ck;
+        cell_of(x, ci, cj, ck);
+        bool free = true;
+        for (int k = std::max(0, ck - 1); k <= std::min(nz - 1, ck + 1) && free; ++k)
+          for (int j = std::max(0, cj - 1); j <= std::min(nxy - 1, cj + 1) && free; ++j)
+            for (int i = std::max(0, ci - 1); i <= std::min(nxy - 1, ci + 1) && free; ++i)
+              for (std::uint32_t q : grid[(static_cast<std::size_t>(k) * nxy + j) * nxy + i]) {
+                const double reach = r + sim.particles.radius[q];
+                if (norm2(sim.particles.position[q] - x) < reach * reach) { free = false; break; }
+              }
+        if (!free) continue;
+        grid[(static_cast<std::size_t>(ck) * nxy + cj) * nxy + ci].push_back(static_cast<std::uint32_t>(sim.particles.size()));
+        sim.particles.add(x, r, {}, {}, 0, spec_.grain.density);
+        placed = true;
+      }
+      if (!placed) throw std::runtime_error("specimen generation: could not place a particle without overlap");
+    }
+  }
+  initialize_placed_model(sim, spec_.density_scaling, plan.time_step, spec_.local_damping, spec_.run, plan.d_min);
+}
+
+// Affine compression of the cloud and the container by 1/kPlacementScale, from step `done` of
+// the growth on; checkpointed on the stages' schedule and on SIGINT/SIGTERM, so that a stop
+// resumes where it was (the same bits as a growth that never stopped).
+void SpecimenPreparation::grow_cloud(std::uint64_t done, std::uint64_t random_state) {
+  const std::uint64_t growth_steps = spec_.specimen->growth_steps;
+  const double factor_per_step = std::pow(1.0 / kPlacementScale, 1.0 / static_cast<double>(growth_steps));
+  const std::uint64_t every = std::max<std::uint64_t>(1, spec_.run.checkpoint_every);
+  const std::uint64_t first = std::max<std::uint64_t>(1, every / 10);
+  auto last_checkpoint = Clock::now();
+  for (std::uint64_t k = done; k < growth_steps; ++k) {
+    const int signal = interrupt_signal().load();
+    const bool due = k > done && (k % every == 0 || k == first ||
+                                  seconds_since(last_checkpoint) > 60.0 * spec_.run.checkpoint_minutes);
+    if (!run_directory.empty() && (signal || due)) {
+      write_progress_growth(k, random_state);
+      last_checkpoint = Clock::now();
+    }
+    if (signal)
+      throw Interrupted{signal, run_directory.empty() ? "" : checkpoint,
+                        fmt::format("while growing the particle cloud (growth step {} of {})", k, growth_steps)};
+    const double z_mid = 0.5 * (sim.walls[lab.cell.bottom].point.z + sim.walls[lab.cell.top].point.z);
+    for (Vec3& x : sim.particles.position) {
+      x.x *= factor_per_step;
+      x.y *= factor_per_step;
+      x.z = z_mid + (x.z - z_mid) * factor_per_step;
+    }
+    const double dt = sim.settings.time_step;
+    const double half_height = 0.5 * lab.cell.height(sim);
+    sim.walls[lab.cell.bottom].normal_velocity = half_height * (1 - factor_per_step) / dt;
+    sim.walls[lab.cell.top].normal_velocity = half_height * (1 - factor_per_step) / dt;
+    sim.walls[lab.cell.lateral].radius_rate = -lab.cell.radius(sim) * (1 - factor_per_step) / dt;
+    sim.advance();
+  }
+  for (Wall& w : sim.walls) w.normal_velocity = w.radius_rate = 0.0;
 }
 
 }  // namespace grainlab

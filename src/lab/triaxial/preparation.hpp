@@ -4,6 +4,8 @@
 // compaction to p'0 at a reduced friction (a friction search for a target e0, regula falsi),
 // then re-equilibration at the test friction. The compaction stages run on the stage runner.
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -53,10 +55,13 @@ class SpecimenPreparation {
   nlohmann::json run();
   std::vector<PreparationTrial> trials;
 
-  // With a run directory, a checkpoint after each compaction trial (checkpoint.hpp:
-  // preparation_checkpoint_path); `resume`: continue from it (the grown cloud is loaded, the
-  // trials already done are taken from it, the rest computed), ending exactly as a preparation
-  // that never stopped. `checkpoint` is the last one written ("" before the first trial ends).
+  // With a run directory, a checkpoint once the cloud is grown and after each compaction trial
+  // (checkpoint.hpp: preparation_checkpoint_path), and a progress checkpoint inside the growth
+  // and inside a trial on the stages' schedule and on SIGINT/SIGTERM
+  // (preparation_progress_path); `resume`: continue from them (the grown cloud is loaded, the
+  // trials already done are taken from it, a stopped growth or trial goes on from its step, the
+  // rest is computed), ending exactly as a preparation that never stopped. `checkpoint` is the
+  // last one written ("" before the first).
   std::string run_directory;
   bool resume = false;
   // The compaction-trial cache's directory ("": none), shared with other preparations.
@@ -69,7 +74,28 @@ class SpecimenPreparation {
     std::vector<PreparationTrial> trials;
     std::size_t best_index = 0;
   };
+  // A checkpoint inside the growth or inside a compaction trial: the model then, its lab state.
+  struct Progress {
+    bool growth = true;
+    std::uint64_t random_state = 0, growth_steps_done = 0;
+    std::size_t trial = 0;  // index of the trial, its friction, its phase and runtime
+    double friction = 0.0;
+    int phase = 0;
+    StageState runtime;
+    std::vector<char> lab_bytes;
+    Simulation model;
+  };
   bool load_checkpoint(Saved& saved);
+  // The progress checkpoint of this run, if any; `grown`: whether the grown cloud's checkpoint
+  // was loaded (then a growth progress is stale and ignored).
+  std::optional<Progress> load_progress(bool grown);
+  void write_progress_growth(std::uint64_t steps_done, std::uint64_t random_state);
+  std::string write_progress_trial(std::size_t trial, double friction, int phase, const StageState& runtime);
+  void write_progress(const std::vector<char>& block);
+  void restore_lab_state(const std::vector<char>& bytes);
+  void place_cloud(const SpecimenPlan& plan, Random& random);
+  void grow_cloud(std::uint64_t done, std::uint64_t random_state);
+  std::optional<Progress> progress_;
   void write_checkpoint(const Simulation& grown, std::uint64_t random_state, std::uint64_t growth_total,
                         std::size_t best_index, const Simulation* new_best);
   void compaction_trial(const Simulation& grown, double friction, Simulation& out, PreparationTrial& trial);

@@ -1,5 +1,7 @@
-// The preparation's checkpoint after each compaction trial (docs/runs.md): the grown cloud, the
-// trials so far and the best trial's end state, so that `grainlab resume` continues the search.
+// The preparation's checkpoints (docs/runs.md): after the growth and after each compaction trial
+// the grown cloud, the trials so far and the best trial's end state, so that `grainlab resume`
+// continues the search; inside the growth and inside a trial the model as it is then, so that
+// a stop there loses no work.
 #include "lab/triaxial/preparation.hpp"
 
 #include <filesystem>
@@ -8,10 +10,12 @@
 #include "io/state_file.hpp"
 #include "io/toml_reader.hpp"
 #include "lab/checkpoint.hpp"
+#include "lab/friction_search.hpp"
 
 namespace grainlab {
 
 constexpr std::uint32_t kPreparationCheckpointVersion = 2;  // 2: run id and wall-clock seconds in the run record
+constexpr std::uint32_t kPreparationProgressVersion = 1;
 
 void SpecimenPreparation::write_checkpoint(const Simulation& grown, std::uint64_t random_state, std::uint64_t growth_total,
                                            std::size_t best_index, const Simulation* new_best) {
@@ -94,6 +98,103 @@ bool SpecimenPreparation::load_checkpoint(Saved& saved) {
   if (!quiet_)
     fmt::print("resuming the preparation from {}: {} compaction trials done\n", path, saved.trials.size());
   return true;
+}
+
+void SpecimenPreparation::restore_lab_state(const std::vector<char>& bytes) {
+  BinaryReader in(bytes.data(), bytes.size());
+  wing_.read_lab_state(in);
+}
+
+// The progress file: the model now, and a block of version, protocol hash, lab state, random
+// state, then the growth's steps done or the trial's index, friction, phase and stage runtime.
+void SpecimenPreparation::write_progress(const std::vector<char>& block) {
+  std::error_code ec;
+  std::filesystem::create_directories(run_directory + "/checkpoints", ec);
+  const std::string path = preparation_progress_path(run_directory);
+  write_run_record(path, {{"run_id", runner_.run_id()}});
+  save_state(path, sim, block);
+  checkpoint = path;
+}
+
+namespace {
+
+BinaryWriter progress_header(const std::string& protocol_text, const std::vector<char>& lab, std::uint64_t random_state,
+                             bool growth) {
+  BinaryWriter w;
+  w.pod(kPreparationProgressVersion);
+  w.pod<std::uint64_t>(fnv1a64(protocol_text.data(), protocol_text.size()));
+  w.vec(lab);
+  w.pod(random_state);
+  w.pod<std::uint8_t>(growth ? 0 : 1);
+  return w;
+}
+
+}  // namespace
+
+void SpecimenPreparation::write_progress_growth(std::uint64_t steps_done, std::uint64_t random_state) {
+  BinaryWriter lab_bytes;
+  wing_.write_lab_state(lab_bytes);
+  BinaryWriter w = progress_header(runner_.protocol_text(), lab_bytes.bytes(), random_state, true);
+  w.pod(steps_done);
+  write_progress(w.bytes());
+}
+
+std::string SpecimenPreparation::write_progress_trial(std::size_t trial, double friction, int phase,
+                                                      const StageState& runtime) {
+  if (run_directory.empty()) return "";
+  BinaryWriter lab_bytes;
+  wing_.write_lab_state(lab_bytes);
+  BinaryWriter w = progress_header(runner_.protocol_text(), lab_bytes.bytes(), 0, false);
+  w.pod<std::uint64_t>(trial);
+  w.pod(friction);
+  w.pod<std::int32_t>(phase);
+  write_stage_state(w, runtime);
+  write_progress(w.bytes());
+  return checkpoint;
+}
+
+std::optional<SpecimenPreparation::Progress> SpecimenPreparation::load_progress(bool grown) {
+  const std::string path = preparation_progress_path(run_directory);
+  if (run_directory.empty() || !std::filesystem::exists(path)) return std::nullopt;
+  const std::optional<nlohmann::json> record = read_run_record(path);
+  if (!record || (!runner_.run_id().empty() && record->value("run_id", "") != runner_.run_id())) {
+    fmt::print(stderr, "warning: skipping {}: it belongs to another run\n", path);
+    return std::nullopt;
+  }
+  Progress p;
+  std::vector<char> extra;
+  load_state(path, p.model, extra);
+  BinaryReader r(extra.data(), extra.size());
+  if (r.pod<std::uint32_t>() != kPreparationProgressVersion)
+    throw std::runtime_error(fmt::format("{}: unsupported preparation progress version", path));
+  const std::string& text = runner_.protocol_text();
+  if (r.pod<std::uint64_t>() != fnv1a64(text.data(), text.size()))
+    throw ConfigError(fmt::format("{}/protocol.toml was edited after the run started; resume continues the run as it "
+                                  "was: restore the file, or start a new run with the edited protocol",
+                                  run_directory));
+  p.lab_bytes = r.vec<char>();
+  p.random_state = r.pod<std::uint64_t>();
+  p.growth = r.pod<std::uint8_t>() == 0;
+  if (p.growth) {
+    p.growth_steps_done = r.pod<std::uint64_t>();
+    if (p.growth_steps_done > spec_.specimen->growth_steps)
+      throw std::runtime_error(fmt::format("{}: corrupt growth step count", path));
+  } else {
+    p.trial = static_cast<std::size_t>(r.pod<std::uint64_t>());
+    p.friction = r.pod<double>();
+    p.phase = r.pod<std::int32_t>();
+    if (p.phase != 0 && p.phase != 1) throw std::runtime_error(fmt::format("{}: corrupt trial phase", path));
+    p.runtime = read_stage_state(r);
+  }
+  if (!r.at_end()) throw std::runtime_error(fmt::format("{}: unexpected trailing data", path));
+  if (p.growth == grown) return std::nullopt;  // a growth progress once the cloud is grown, or a trial's before
+  p.model.settings.threads = spec_.run.threads;
+  if (!quiet_)
+    fmt::print("resuming the preparation from {}: {}\n", path,
+               p.growth ? fmt::format("growth step {} of {}", p.growth_steps_done, spec_.specimen->growth_steps)
+                        : fmt::format("compaction trial {}, in its {}", p.trial + 1,
+                                      p.phase == 0 ? "compaction" : "re-equilibration"));
+  return p;
 }
 
 }  // namespace grainlab

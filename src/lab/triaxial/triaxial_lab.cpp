@@ -43,6 +43,12 @@ const PeriodicCellWing& TriaxialTest::cell() const {
   return *cell_;
 }
 
+void TriaxialTest::require_specimen(const char* what) const {
+  if (wing().model().particles.size() == 0)
+    throw std::logic_error(fmt::format("TriaxialTest.{}: there is no specimen yet: run() prepares it (or loads the "
+                                       "protocol's [start] state), load_start_state(path) loads a saved one", what));
+}
+
 TriaxialTest::~TriaxialTest() = default;
 TriaxialTest::TriaxialTest(TriaxialTest&&) noexcept = default;
 
@@ -66,7 +72,12 @@ int TriaxialTest::run() {
     }
   }
   const std::string text = read_text(spec_->file);
-  directory_ = open_new_run_directory(dir_, overwrite);
+  // Its inputs never lie where it writes or removes (a [start] state inside the output directory).
+  std::vector<std::string> inputs{spec_->file}, written;
+  if (!spec_->specimen) inputs.push_back(spec_->start_state);
+  for (const StageSpec& stage : spec_->stages)
+    if (!stage.save_state.empty()) written.push_back(stage.save_state);
+  directory_ = open_new_run_directory(dir_, overwrite, inputs, written);
   if (!quiet && !directory_.removed.empty())
     fmt::print("--overwrite: removed {} files and folders of the earlier run in {}{}\n", directory_.removed.size(), dir_,
                directory_.kept.empty() ? "" : " (folders with other files kept)");
@@ -109,7 +120,8 @@ int TriaxialTest::prepare_and_run(Clock::time_point start, bool resume_preparati
       runner_->set_preparation_report(preparation.run());
     } catch (const Interrupted& e) {
       trials_ = preparation.trials;
-      if (preparation.checkpoint.empty()) throw;
+      // Stopped inside the growth or a trial at its own checkpoint, or before any: as it is.
+      if (!e.checkpoint.empty() || preparation.checkpoint.empty()) throw;
       throw Interrupted{e.signal, preparation.checkpoint,
                         fmt::format("{}; the preparation resumes after compaction trial {}", e.during,
                                     preparation.trials.size())};
@@ -156,9 +168,11 @@ int TriaxialTest::resume(const std::string& directory, bool quiet, int threads, 
   }
   runner.set_run_identity(run_id, read_text(protocol));
   if (!test.spec_->specimen) runner.set_start_state(test.spec_->start_state);
-  // Stopped while preparing the specimen, after a compaction trial: the preparation continues.
+  // Stopped while preparing the specimen (growing, in a compaction trial or after one): the
+  // preparation continues.
   if (test.spec_->specimen && checkpoints_newest_first(directory).empty() &&
-      std::filesystem::exists(preparation_checkpoint_path(directory)))
+      (std::filesystem::exists(preparation_checkpoint_path(directory)) ||
+       std::filesystem::exists(preparation_progress_path(directory))))
     return test.prepare_and_run(start, true);
   std::optional<StageState> runtime;
   const std::size_t next_stage = runner.resume_from_checkpoint(runtime);

@@ -38,7 +38,9 @@ class TriaxialTest {
 
   void load_start_state(const std::string& path);
   // One stage on the model as it is (no series: recording starts with run()).
+  // std::logic_error before a specimen is there (run() prepares or loads it, load_start_state).
   StageResult run_stage(const StageSpec& stage, std::size_t index) {
+    require_specimen("run_stage");
     return runner_->run_stage(stage, index, spec_->stage_control());
   }
   // The stage observer (StageRunner::observer): called every `every` steps of each protocol
@@ -50,12 +52,13 @@ class TriaxialTest {
   const std::string& output_directory() const { return dir_; }
   const ProtocolSpec& protocol() const { return *spec_; }
   const std::vector<PreparationTrial>& trials() const { return trials_; }
-  // The cylinder's measures and lab state (std::logic_error in the periodic cell).
-  TriaxialMeasures measure() const { return cylinder().measure(); }
-  const LabState& lab() const { return cylinder().lab; }
-  // The periodic cell's (std::logic_error with the cylinder).
-  CellMeasures cell_measure() const { return cell().measure(); }
-  const CellLabState& cell_lab() const { return cell().lab; }
+  // The cylinder's measures and lab state (std::logic_error in the periodic cell, and before a
+  // specimen is there).
+  TriaxialMeasures measure() const { return require_specimen("measure"), cylinder().measure(); }
+  const LabState& lab() const { return require_specimen("lab"), cylinder().lab; }
+  // The periodic cell's (std::logic_error with the cylinder, and before a specimen is there).
+  CellMeasures cell_measure() const { return require_specimen("cell_measure"), cell().measure(); }
+  const CellLabState& cell_lab() const { return require_specimen("cell_lab"), cell().lab; }
   Simulation& sim() { return wing().model(); }
   const std::vector<StageResult>& stage_results() const { return runner_->stage_results(); }
   bool quiet = false;      // no progress lines (tests)
@@ -72,6 +75,7 @@ class TriaxialTest {
   std::unique_ptr<PeriodicCellWing> cell_;
   std::unique_ptr<StageRunner> runner_;
   TestWing& wing() const { return wing_ ? static_cast<TestWing&>(*wing_) : *cell_; }
+  void require_specimen(const char* what) const;
   const TriaxialWing& cylinder() const;
   const PeriodicCellWing& cell() const;
   // From the preparation (or the start state) on: the stages, their records. `resume_preparation`:
