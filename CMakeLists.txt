@@ -68,12 +68,28 @@ add_library(grainlab_engine
   src/engine/model_changes.cpp
   src/engine/model_checks.cpp
   src/util/simd_level.cpp
+  src/util/build_info.cpp
 )
 target_include_directories(grainlab_engine PUBLIC src)
 if(GRAINLAB_SIMD_MULTILEVEL)
   target_compile_definitions(grainlab_engine PUBLIC GRAINLAB_SIMD_MULTILEVEL=1)
 endif()
 target_compile_definitions(grainlab_engine PUBLIC GRAINLAB_VERSION="${PROJECT_VERSION}")
+# What this build is (util/build_info.hpp): the compiler and build type from here, the git
+# commit from a header rewritten at every build when it changed (cmake/build_commit.cmake).
+set(GRAINLAB_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+set(GRAINLAB_COMMIT_HEADER ${GRAINLAB_GENERATED_DIR}/build_commit.hpp)
+execute_process(COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${GRAINLAB_COMMIT_HEADER}
+                        -P ${CMAKE_SOURCE_DIR}/cmake/build_commit.cmake)
+add_custom_target(grainlab_build_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${GRAINLAB_COMMIT_HEADER}
+          -P ${CMAKE_SOURCE_DIR}/cmake/build_commit.cmake
+  BYPRODUCTS ${GRAINLAB_COMMIT_HEADER}
+  COMMENT "grainlab: the git commit of this build")
+add_dependencies(grainlab_engine grainlab_build_commit)
+target_include_directories(grainlab_engine PRIVATE ${GRAINLAB_GENERATED_DIR})
+set_source_files_properties(src/util/build_info.cpp PROPERTIES COMPILE_DEFINITIONS
+  "GRAINLAB_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";GRAINLAB_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 target_link_libraries(grainlab_engine PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX)
 
 add_library(grainlab_measure
@@ -92,7 +108,12 @@ add_library(grainlab_io
   src/io/packing.cpp
   src/io/state_file.cpp
   src/io/vtk_output.cpp
+  src/io/installed_files.cpp
 )
+# The files grainlab ships beside its binary (io/installed_files.hpp): an installed binary finds
+# them under PREFIX/share/grainlab; one run from this build tree, in the source tree.
+set_source_files_properties(src/io/installed_files.cpp PROPERTIES COMPILE_DEFINITIONS
+  "GRAINLAB_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";GRAINLAB_BUILD_DIR=\"${CMAKE_BINARY_DIR}\"")
 target_link_libraries(grainlab_io PUBLIC grainlab_engine tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 
 add_library(grainlab_lab
@@ -176,8 +197,13 @@ target_link_libraries(grainlab_core INTERFACE grainlab_lab grainlab_bench)
 
 add_executable(grainlab src/cli/main.cpp)
 target_link_libraries(grainlab PRIVATE grainlab_core CLI11::CLI11)
-# `grainlab plot` runs scripts/plot_run.py from the source tree (GRAINLAB_PLOT_SCRIPT overrides).
-target_compile_definitions(grainlab PRIVATE GRAINLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# The manual page, written from the command's own help (scripts/make-manpage.py).
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/grainlab.1
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/make-manpage.py $<TARGET_FILE:grainlab> ${CMAKE_BINARY_DIR}/grainlab.1
+  DEPENDS grainlab ${CMAKE_SOURCE_DIR}/scripts/make-manpage.py
+  COMMENT "grainlab: the manual page from grainlab --help")
+add_custom_target(grainlab_manpage ALL DEPENDS ${CMAKE_BINARY_DIR}/grainlab.1)
 
 option(GRAINLAB_TESTS "Build the tests" ON)
 if(GRAINLAB_TESTS)
@@ -205,6 +231,10 @@ if(GRAINLAB_TESTS)
     set_tests_properties(slurm_study PROPERTIES FIXTURES_REQUIRED slurm TIMEOUT 900 ENVIRONMENT
       "GRAINLAB_BINARY=$<TARGET_FILE:grainlab>;GRAINLAB_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
   endif()
+  # The installed files: cmake --install into a temporary prefix, then the smoke test from an
+  # empty folder with nothing of the source tree on any path (scripts/install-smoke.sh). CI runs
+  # all three installs with the checkout renamed away (scripts/ci-install.sh).
+  add_test(NAME install_prefix COMMAND env RENAME=0 BUILD=${CMAKE_BINARY_DIR} bash ${CMAKE_SOURCE_DIR}/scripts/ci-install.sh prefix)
   if(GRAINLAB_PYTHON)
     # tests/python (pytest): the module from the build tree, the CLI for the byte-for-byte
     # comparison; no cache written into the source tree.
@@ -237,3 +267,42 @@ if(GRAINLAB_FUZZ)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()
+
+# Installation (docs/install.md): `cmake --install build --prefix PREFIX` puts the command in
+# PREFIX/bin, the Python package where Debian's python3 looks (PREFIX/lib/python3.X/dist-packages:
+# /usr and /usr/local are on its path), the scripts that `grainlab plot` and `grainlab study`
+# run, the examples, the docs and the benchmark packing in PREFIX/share/grainlab (found
+# relative to the installed binary), and the manual page in PREFIX/share/man/man1.
+include(GNUInstallDirs)
+install(TARGETS grainlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES scripts/plot_run.py scripts/study_report.py scripts/report_comparison.py scripts/report_costs.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/grainlab/scripts)
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/grainlab/examples)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/grainlab/docs)
+install(FILES bench/packing-33480.txt DESTINATION ${CMAKE_INSTALL_DATADIR}/grainlab/bench)
+install(FILES README.md CHANGELOG.md DESTINATION ${CMAKE_INSTALL_DATADIR}/grainlab)
+install(FILES ${CMAKE_BINARY_DIR}/grainlab.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+if(GRAINLAB_PYTHON)
+  set(GRAINLAB_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages" CACHE STRING
+      "Where the Python package goes, relative to the prefix (Debian's python3 searches it under /usr and /usr/local)")
+  install(TARGETS _grainlab LIBRARY DESTINATION ${GRAINLAB_PYTHON_INSTALL_DIR}/grainlab)
+  install(FILES ${GRAINLAB_PYTHON_SOURCES} DESTINATION ${GRAINLAB_PYTHON_INSTALL_DIR}/grainlab)
+endif()
+
+# A Debian package of the same files under /usr: cpack -G DEB (in the build directory). Its
+# run-time dependencies: the shared libraries the binary and the module link (dpkg-shlibdeps),
+# and the Python packages the module and the scripts import. The portable build (x86-64-v2
+# with kernels chosen at run time) makes one package for every x86-64 CPU.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME grainlab)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_CONTACT "grainlab developers <grainlab@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "discrete element method engine for geomechanics laboratory tests")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS
+    "python3 (>= ${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}), python3 (<< ${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}.99), python3-numpy, python3-matplotlib")
+include(CPack)
+

@@ -37,11 +37,13 @@ echo "== sanitizer and fuzzing build done after ${SECONDS} s"
 # and the study's idle-thread test (378 s); the cache stays instrumented in its other tests, the
 # study runner in the one above. The study fault tests that run whole studies twice (a kill, the
 # takeover, a moved directory) and the preparation killed twice are left out likewise; the
-# study's refusals and damaged files stay instrumented in the other StudyFaults tests.
+# study's refusals and damaged files stay instrumented in the other StudyFaults tests. The
+# install test needs the Python module, which this build leaves out.
 ASAN_EXCLUDE='^(Study\.(InterruptedAndResumedGivesTheSameReport|TheLastTestGoesOnWithTheIdleThreadsAndTheSameResults)'\
 '|StudyFaults\.(AKilledStudyLeavesNoOrphanAndItsResumeEndsIdentical|TheIdleThreadTakeoverNeverStopsAJustResumedJob'\
 '|AMovedStudyResumesAndAJobWithDeletedOutputsRunsAgain)'\
 '|Resume\.PreparationKilledWhileGrowingAndInsideATrialResumesBitIdentical'\
+'|install_prefix'\
 '|CompactionTrialCache\.ASecondSpecimenTakesTheSharedTrialsAndEndsBitIdentical'\
 '|Resume\.(AfterSigintAndSigkillSeriesIsIdenticalAndCorruptCheckpointsAreRefused|PreparationStoppedAfterACompactionTrialContinuesFromItsCheckpoint)'\
 '|TriaxialLab\.CsdHoldsQWhilePDecreasesInBothModes'\

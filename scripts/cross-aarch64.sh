@@ -21,10 +21,12 @@ command -v qemu-aarch64 >/dev/null || { echo "error: qemu-aarch64 not found (apt
 for lib in /usr/lib/aarch64-linux-gnu/libfmt.so /usr/lib/aarch64-linux-gnu/libgtest.a; do
   [[ -e "$lib" ]] || { echo "error: $lib missing (apt-get install libfmt-dev:arm64 libgtest-dev:arm64)" >&2; exit 1; }
 done
-mkdir -p "$OUT/obj"
+mkdir -p "$OUT/obj" "$OUT/generated"
+cmake -DSOURCE_DIR="$PWD" -DOUTPUT="$OUT/generated/build_commit.hpp" -P cmake/build_commit.cmake
 # The flags of CMakeLists.txt that decide the results: no FMA contraction, no errno, IEEE.
 FLAGS=(-std=c++20 -O3 -DNDEBUG -Wall -Wextra -ffp-contract=off -fno-math-errno -fno-trapping-math -fopenmp
-       -Isrc -Itests -I/usr/include/eigen3 "-DGRAINLAB_VERSION=\"$(sed -n 's/^project(grainlab VERSION \([0-9.]*\).*/\1/p' CMakeLists.txt)\"")
+       -Isrc -Itests -I/usr/include/eigen3 -I"$OUT/generated" "-DGRAINLAB_COMPILER=\"GNU $("$CXX" -dumpfullversion)\""
+       "-DGRAINLAB_BUILD_TYPE=\"Release\"" "-DGRAINLAB_VERSION=\"$(sed -n 's/^project(grainlab VERSION \([0-9.]*\).*/\1/p' CMakeLists.txt)\"")
 engine_sources=(src/util/*.cpp src/geometry/*.cpp src/model/*.cpp src/contact/*.cpp src/walls/*.cpp src/integrate/*.cpp
                 src/engine/*.cpp)
 tests=()

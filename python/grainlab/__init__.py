@@ -15,6 +15,7 @@ from ._grainlab import (  # noqa: F401  (the public API)
     TriaxialTest,
     Wall,
     __version__,
+    build_info,
     load_protocol,
     load_scene,
     load_state,

@@ -16,6 +16,7 @@
 
 #include "bench/core_to_core.hpp"
 #include "bench/standard_workload.hpp"
+#include "io/installed_files.hpp"
 #include "io/packing.hpp"
 #include "io/run_directory.hpp"
 #include "io/run_output.hpp"
@@ -35,6 +36,7 @@
 #include <algorithm>
 #include <cmath>
 #include "util/interrupt.hpp"
+#include "util/build_info.hpp"
 #include "util/simd_level.hpp"
 
 using namespace grainlab;
@@ -189,7 +191,8 @@ int bench(const BenchOptions& o) {
       throw ConfigError(std::string("--simd ") + e.what());
     }
   }
-  const SpherePacking packing = replicate_periodic(read_packing(o.packing), o.replicate);
+  // The default packing from the current directory (a checkout), else the installed copy.
+  const SpherePacking packing = replicate_periodic(read_packing(shipped_file(o.packing)), o.replicate);
   if (packing.size() == 0) throw ConfigError(fmt::format("{}: the packing holds no particles", o.packing));
   WorkloadSettings ws;
   ws.threads = o.threads;
@@ -224,21 +227,10 @@ int bench(const BenchOptions& o) {
 }
 
 // `grainlab plot`: the figures of runs, drawn by scripts/plot_run.py with Debian's python3
-// (matplotlib, numpy); GRAINLAB_PLOT_SCRIPT names another script.  Returns the script's status.
-// A script of scripts/ (or the one an environment variable names).
-std::string script_path(const char* variable, const char* name) {
-  std::string script;
-  if (const char* env = std::getenv(variable); env != nullptr && *env != '\0') script = env;
-#ifdef GRAINLAB_SOURCE_DIR
-  else script = std::string(GRAINLAB_SOURCE_DIR "/scripts/") + name;
-#endif
-  if (script.empty()) throw std::runtime_error(fmt::format("no {} script: set {}", name, variable));
-  if (!std::filesystem::is_regular_file(script)) throw std::runtime_error("script not found: " + script);
-  return script;
-}
-
+// (matplotlib, numpy); GRAINLAB_PLOT_SCRIPT names another script (io/installed_files.hpp).
+// Returns the script's status.
 int plot(const std::vector<std::string>& runs, const std::string& out_dir) {
-  const std::string script = script_path("GRAINLAB_PLOT_SCRIPT", "plot_run.py");
+  const std::string script = installed_script("GRAINLAB_PLOT_SCRIPT", "plot_run.py");
   const std::string python = "/usr/bin/python3";
   std::vector<std::string> args{python, script};
   if (!out_dir.empty()) args.insert(args.end(), {"-o", out_dir});
@@ -260,8 +252,10 @@ int plot(const std::vector<std::string>& runs, const std::string& out_dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"grainlab — discrete element method for geomechanics laboratory tests"};
+  CLI::App app{"grainlab — discrete element method for geomechanics laboratory tests", "grainlab"};
   app.require_subcommand(1);
+  // The version, git commit, compiler, build type and SIMD levels (util/build_info.hpp).
+  app.set_version_flag("--version", version_text(), "print the version and build of this grainlab and exit");
   std::string file, out_dir;
   auto* run = app.add_subcommand("run", "run a scene or protocol (TOML)");
   run->add_option("input", file, "input TOML file")->required();
@@ -395,7 +389,7 @@ int main(int argc, char** argv) {
       if (study_particles > 0) study_options.study.particles = study_particles;
       if (study_status) return print_study_status(study_file);
       if (!study_job.empty()) return run_study_job(study_file, study_job);
-      study_options.report_script = script_path("GRAINLAB_REPORT_SCRIPT", "study_report.py");
+      study_options.report_script = installed_script("GRAINLAB_REPORT_SCRIPT", "study_report.py");
       if (study_report_only) return report_study(study_file, study_options);
       if (study_dir.empty()) throw ConfigError("grainlab study FILE needs the study directory: -o DIR");
       if (study_slurm) {
@@ -412,7 +406,7 @@ int main(int argc, char** argv) {
     if (resume_cmd->parsed() && (is_study_directory(resume_dir) || holds_study_remains(resume_dir))) {
       StudyRunOptions options;
       options.study.jobs = 0;  // as the study was started
-      options.report_script = script_path("GRAINLAB_REPORT_SCRIPT", "study_report.py");
+      options.report_script = installed_script("GRAINLAB_REPORT_SCRIPT", "study_report.py");
       return resume_study(resume_dir, options);
     }
     if (resume_cmd->parsed()) {

@@ -1,5 +1,8 @@
 #include "io/run_output.hpp"
 
+#include "util/build_info.hpp"
+#include "util/simd_level.hpp"
+
 #include "engine/contact_view.hpp"
 #include "util/parallel.hpp"
 
@@ -128,6 +131,11 @@ nlohmann::json manifest_base(const std::string& input_file, const Simulation& si
   nlohmann::json m;
   m["program"] = "grainlab";
   m["version"] = GRAINLAB_VERSION;
+  // The build that ran it, as `grainlab --version` says it (util/build_info.hpp).
+  const BuildInfo build = build_info();
+  m["build"] = {{"version", build.version},       {"commit", build.commit},
+                {"compiler", build.compiler},     {"build_type", build.build_type},
+                {"simd_levels", build.simd_levels}, {"simd_level", simd_level_name(simd_level())}};
   m["command"] = "run";
   m["input_file"] = input_file;
   m["input"] = text.str();

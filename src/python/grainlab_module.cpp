@@ -11,6 +11,7 @@
 
 #include "io/toml_reader.hpp"
 #include "python/bindings.hpp"
+#include "util/build_info.hpp"
 #include "util/interrupt.hpp"
 
 namespace py = pybind11;
@@ -19,6 +20,16 @@ using namespace grainlab;
 PYBIND11_MODULE(_grainlab, m) {
   m.doc() = "grainlab: DEM engine and triaxial lab (docs/python.md)";
   m.attr("__version__") = GRAINLAB_VERSION;
+  m.def(
+      "build_info",
+      [] {
+        const BuildInfo b = build_info();
+        py::dict d;
+        d["version"] = b.version, d["commit"] = b.commit, d["compiler"] = b.compiler;
+        d["build_type"] = b.build_type, d["simd_levels"] = b.simd_levels;
+        return d;
+      },
+      "This build: version, git commit, compiler, build type, the SIMD levels this CPU runs (as grainlab --version)");
 
   py::register_exception<ConfigError>(m, "ConfigError", PyExc_ValueError);
   py::register_exception_translator([](std::exception_ptr p) {

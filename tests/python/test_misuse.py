@@ -107,3 +107,13 @@ def test_check_health_sees_an_impossible_model():
     sim.gravity = (0, 0, -9.81)
     with pytest.raises(ValueError, match="gravity must be finite"):
         sim.gravity = (0, 0, math.inf)
+
+
+def test_the_version_of_the_module_is_the_commands(grainlab_binary):
+    import subprocess
+
+    text = subprocess.run([grainlab_binary, "--version"], capture_output=True, text=True, check=True).stdout
+    assert text.splitlines()[0] == f"grainlab {grainlab.__version__}"
+    build = grainlab.build_info()
+    assert build["version"] == grainlab.__version__
+    assert f"commit:      {build['commit']}" in text and f"compiler:    {build['compiler']}" in text
