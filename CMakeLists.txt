@@ -109,12 +109,15 @@ add_library(grainlab_io
   src/io/state_file.cpp
   src/io/vtk_output.cpp
   src/io/installed_files.cpp
+  src/io/child_process.cpp
+  src/io/scene_run.cpp
+  src/io/figures.cpp
 )
 # The files grainlab ships beside its binary (io/installed_files.hpp): an installed binary finds
 # them under PREFIX/share/grainlab; one run from this build tree, in the source tree.
 set_source_files_properties(src/io/installed_files.cpp PROPERTIES COMPILE_DEFINITIONS
   "GRAINLAB_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";GRAINLAB_BUILD_DIR=\"${CMAKE_BINARY_DIR}\"")
-target_link_libraries(grainlab_io PUBLIC grainlab_engine tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+target_link_libraries(grainlab_io PUBLIC grainlab_engine tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 
 add_library(grainlab_lab
   src/lab/psd.cpp
@@ -124,6 +127,8 @@ add_library(grainlab_lab
   src/lab/stage_runner.cpp
   src/lab/friction_search.cpp
   src/lab/triaxial/protocol.cpp
+  src/lab/triaxial/start_protocol.cpp
+  src/lab/triaxial/input_check.cpp
   src/lab/triaxial/cell_drive.cpp
   src/lab/triaxial/triaxial_measures.cpp
   src/lab/triaxial/triaxial_wing.cpp
@@ -137,16 +142,23 @@ add_library(grainlab_lab
   src/lab/periodic/cell_measures.cpp
   src/lab/periodic/cell_wing.cpp
   src/lab/periodic/cell_preparation.cpp
-  src/lab/study/study_spec.cpp
-  src/lab/study/study_runner.cpp
-  src/lab/study/study_files.cpp
-  src/lab/study/study_directory.cpp
-  src/lab/study/study_job.cpp
-  src/lab/study/study_status.cpp
-  src/lab/study/slurm_settings.cpp
-  src/lab/study/slurm_submit.cpp
 )
 target_link_libraries(grainlab_lab PUBLIC grainlab_measure grainlab_io)
+
+# The study (src/study/): above the lab, as at run time, when it starts `grainlab run` processes
+# on protocol files and reads their run directories; it calls the lab only to validate the
+# protocols it writes (lab/triaxial/input_check.hpp).
+add_library(grainlab_study
+  src/study/study_spec.cpp
+  src/study/study_runner.cpp
+  src/study/study_files.cpp
+  src/study/study_directory.cpp
+  src/study/study_job.cpp
+  src/study/study_status.cpp
+  src/study/slurm_settings.cpp
+  src/study/slurm_submit.cpp
+)
+target_link_libraries(grainlab_study PUBLIC grainlab_lab)
 
 add_library(grainlab_bench src/bench/standard_workload.cpp src/bench/core_to_core.cpp)
 target_link_libraries(grainlab_bench PUBLIC grainlab_io)
@@ -169,7 +181,7 @@ if(GRAINLAB_PYTHON AND NOT pybind11_FOUND)
   message(FATAL_ERROR "GRAINLAB_PYTHON is ON but pybind11 was not found (apt-get install pybind11-dev python3-pybind11)")
 endif()
 if(GRAINLAB_PYTHON)
-  foreach(layer grainlab_engine grainlab_measure grainlab_io grainlab_lab grainlab_bench)
+  foreach(layer grainlab_engine grainlab_measure grainlab_io grainlab_lab grainlab_study grainlab_bench)
     set_target_properties(${layer} PROPERTIES POSITION_INDEPENDENT_CODE ON)
     target_compile_options(${layer} PRIVATE -fno-semantic-interposition)
   endforeach()
@@ -180,6 +192,7 @@ if(GRAINLAB_PYTHON)
     src/python/grainlab_module.cpp
     src/python/engine_bindings.cpp
     src/python/lab_bindings.cpp
+    src/python/contact_arrays.cpp
   )
   target_link_libraries(_grainlab PRIVATE grainlab_lab grainlab_bench)
   set_target_properties(_grainlab PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GRAINLAB_PYTHON_DIR}/grainlab)
@@ -193,7 +206,7 @@ endif()
 
 # Everything, for the tests, fuzzers and micro-benchmarks.
 add_library(grainlab_core INTERFACE)
-target_link_libraries(grainlab_core INTERFACE grainlab_lab grainlab_bench)
+target_link_libraries(grainlab_core INTERFACE grainlab_study grainlab_bench)
 
 add_executable(grainlab src/cli/main.cpp)
 target_link_libraries(grainlab PRIVATE grainlab_core CLI11::CLI11)
@@ -257,7 +270,7 @@ endif()
 # when it is built too: scripts/ci-hardening.sh builds both at once.
 option(GRAINLAB_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 if(GRAINLAB_FUZZ)
-  foreach(layer grainlab_engine grainlab_measure grainlab_io grainlab_lab grainlab_bench)
+  foreach(layer grainlab_engine grainlab_measure grainlab_io grainlab_lab grainlab_study grainlab_bench)
     target_compile_options(${layer} PUBLIC -fsanitize=fuzzer-no-link,address,undefined)
     target_link_options(${layer} PUBLIC -fsanitize=address,undefined)
   endforeach()

@@ -9,8 +9,8 @@
 #include <fstream>
 #include <string>
 
-#include "lab/study/study_files.hpp"
-#include "lab/study/study_spec.hpp"
+#include "study/study_files.hpp"
+#include "study/study_spec.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::string dir = [] {

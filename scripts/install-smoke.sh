@@ -122,6 +122,9 @@ assert grainlab.__version__ == version, (grainlab.__version__, version)
 assert grainlab.build_info()["version"] == version
 if source_tree:
     assert not where.startswith(os.path.realpath(source_tree) + os.sep), f"imported from the source tree: {where}"
+# The module finds the installed scripts as the command does (beside its own files).
+assert grainlab.plot(["run"], "figures-python") == 0
+assert os.path.exists("figures-python/plot-data.json")
 sim = grainlab.Simulation()
 sim.add_material("grain", density=2650.0, shear_modulus=12e9, poisson_ratio=0.15, friction=0.3)
 sim.add_sphere((0, 0, 0), 1e-3)

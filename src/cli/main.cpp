@@ -1,93 +1,36 @@
-// grainlab command line: run, check, bench, plot (more subcommands arrive with the lab and analysis issues).
+// grainlab command line: it parses the arguments and dispatches to the library (run, resume,
+// check, plot, bench, study); everything it calls, Python can call too (docs/python.md).
 #include <CLI/CLI.hpp>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <cerrno>
-#include <chrono>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
+#include <cmath>
+#include <cstdio>
 #include <fmt/format.h>
 #include <optional>
+#include <string>
 #include <vector>
-
 
 #include "bench/core_to_core.hpp"
 #include "bench/standard_workload.hpp"
+#include "io/child_process.hpp"
+#include "io/figures.hpp"
 #include "io/installed_files.hpp"
 #include "io/packing.hpp"
-#include "io/run_directory.hpp"
-#include "io/run_output.hpp"
-#include "io/scene_loader.hpp"
+#include "io/scene_run.hpp"
 #include "io/toml_reader.hpp"
-#include "lab/study/slurm_submit.hpp"
-#include "lab/study/study_directory.hpp"
-#include "lab/study/study_files.hpp"
-#include "lab/study/study_job.hpp"
-#include "lab/study/study_runner.hpp"
-#include "lab/triaxial/preparation.hpp"
+#include "lab/triaxial/input_check.hpp"
 #include "lab/triaxial/protocol.hpp"
 #include "lab/triaxial/triaxial_lab.hpp"
-#include "integrate/time_step.hpp"
-#include "io/state_file.hpp"
-#include "lab/psd.hpp"
-#include <algorithm>
-#include <cmath>
-#include "util/interrupt.hpp"
+#include "study/slurm_submit.hpp"
+#include "study/study_directory.hpp"
+#include "study/study_job.hpp"
+#include "study/study_runner.hpp"
 #include "util/build_info.hpp"
+#include "util/interrupt.hpp"
 #include "util/simd_level.hpp"
 
 using namespace grainlab;
 
 namespace {
-
-void print_time_step(const Scene& scene) {
-  const auto& e = scene.time_step_estimate;
-  fmt::print("time step {:.4g} s; critical: Rayleigh {} , stiffness {} , linear {}\n", scene.simulation.settings.time_step,
-             e.rayleigh > 0 ? fmt::format("{:.4g} s", e.rayleigh) : "n/a",
-             e.stiffness > 0 ? fmt::format("{:.4g} s", e.stiffness) : "n/a (no contacts yet)",
-             e.linear > 0 ? fmt::format("{:.4g} s", e.linear) : "n/a");
-}
-
-int run_scene(const std::string& file, const std::string& out_dir, bool overwrite) {
-  Scene scene = load_scene(file);
-  const NewRunDirectory directory = open_new_run_directory(out_dir, overwrite);  // locked until the end
-  Simulation& sim = scene.simulation;
-  fmt::print("grainlab {}: scene {} — {} particles, {} walls, {} steps\n", GRAINLAB_VERSION, file, sim.particles.size(),
-             sim.walls.size(), scene.steps);
-  print_time_step(scene);
-  SceneOutput output(scene, out_dir);
-  const auto start = std::chrono::steady_clock::now();
-  output.write(sim);
-  for (std::uint64_t s = 0; s < scene.steps; ++s) {
-    sim.advance();
-    const int signal = interrupt_signal().load();
-    if (sim.step % scene.output.every == 0 || s + 1 == scene.steps || signal) {
-      if (const std::string problem = sim.check_health(); !problem.empty())
-        throw std::runtime_error("the simulation blew up at " + problem);
-      output.write(sim);
-    }
-    if (signal) {  // the step is done and written: flush the outputs, write the manifest, stop
-      output.finish(sim, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), signal);
-      throw Interrupted{signal, "",
-                        fmt::format("at step {} of {}: outputs flushed and manifest.json written in {} (a scene run "
-                                    "cannot be resumed)", sim.step, scene.steps, out_dir)};
-    }
-  }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  output.finish(sim, seconds);
-  fmt::print("done: {} steps in {:.2f} s, {} neighbour builds; outputs in {}\n", sim.step, seconds,
-             sim.neighbors.build_count, out_dir);
-  return 0;
-}
-
-// A protocol has [specimen] or [start] (a triaxial test); anything else is an explicit scene.
-bool is_protocol(const std::string& file) {
-  const toml::table t = parse_toml_file(file);
-  return t.contains("specimen") || t.contains("start") || t.contains("stages");
-}
 
 int run_protocol(const std::string& file, const std::string& out_dir, bool overwrite, const std::string& trial_cache) {
   ProtocolSpec spec = load_protocol(file);
@@ -98,78 +41,6 @@ int run_protocol(const std::string& file, const std::string& out_dir, bool overw
   const int code = test.run();
   fmt::print("done: outputs in {}\n", out_dir);
   return code;
-}
-
-int check_protocol(const std::string& file) {
-  const ProtocolSpec spec = load_protocol(file);
-  if (spec.specimen) check_specimen_size(spec);  // before anything is drawn
-  Simulation start;                               // [start]: the state, read before the protocol is called valid
-  if (!spec.specimen) {
-    std::vector<char> extra;
-    try {
-      load_state(spec.start_state, start, extra);
-    } catch (const std::exception& e) {
-      throw ConfigError(fmt::format("{}: key 'start.state': {}", spec.start_state_location, e.what()));
-    }
-  }
-  fmt::print("{}: valid protocol, {} stages\n", file, spec.stages.size());
-  std::size_t particles = 0;
-  double time_step = 0.0;
-  if (spec.specimen) {
-    // The sizes the preparation will draw (same seed, same function) and the specimen they make.
-    const SpecimenSpec& s = *spec.specimen;
-    Random random{s.seed};
-    const SpecimenPlan plan = plan_specimen(spec, random);
-    particles = plan.diameters.size();
-    time_step = plan.time_step;
-    if (spec.boundary == Boundary::periodic) {
-      // The cubic cell at e0 (lab/periodic/cell_preparation.cpp): V_s (1 + e) = edge^3.
-      const double edge = std::cbrt(plan.solid_volume * (1 + s.target_void_ratio.value_or(0.6)));
-      fmt::print("  specimen: {} particles in a periodic cell of edge {:.3f} mm at e = {}, edge/d_max = {:.2f} "
-                 "(at least 2.5{}), p'0 = {} kPa\n",
-                 particles, edge * 1e3, s.target_void_ratio.value_or(0.6), edge / plan.d_max,
-                 edge < 2.5 * plan.d_max ? ", WILL BE REFUSED" : "", s.confining_stress / 1e3);
-    } else {
-      fmt::print("  specimen: {} particles, D = {:.3f} mm, H = {:.3f} mm at e = {}, D/d_max = {:.2f} (criterion {}{}), "
-                 "p'0 = {} kPa\n",
-                 particles, plan.diameter * 1e3, plan.height * 1e3, s.target_void_ratio.value_or(0.6), plan.diameter_ratio,
-                 s.min_diameter_ratio,
-                 plan.diameter_ratio < s.min_diameter_ratio ? (s.allow_small_diameter_ratio ? ", overridden" : ", WILL BE REFUSED") : "",
-                 s.confining_stress / 1e3);
-    }
-  } else {
-    particles = start.particles.size();
-    time_step = start.settings.time_step;
-    fmt::print("  starts from {}: {} particles at step {}\n", spec.start_state, particles, start.step);
-  }
-  fmt::print("  time step {:.4g} s ({} x the Rayleigh step of the smallest sphere)\n", time_step, spec.time_step_factor);
-  // Nominal cost, measured on the development machine for a 3,000-sphere specimen; run
-  // `grainlab bench` for this machine's figure.
-  constexpr double kMicrosecondsPerParticleStep = 0.25;
-  for (const StageSpec& st : spec.stages) {
-    double steps = NAN;
-    if (st.stop.max_steps) steps = static_cast<double>(*st.stop.max_steps);
-    if (st.stop.axial_strain && st.axial_strain_rate > 0)
-      steps = std::min(std::isnan(steps) ? INFINITY : steps, *st.stop.axial_strain / (st.axial_strain_rate * time_step));
-    if (st.stop.time) steps = std::min(std::isnan(steps) ? INFINITY : steps, *st.stop.time / time_step);
-    if (std::isnan(steps))
-      fmt::print("  stage {} ({}): ends on a stress or instability condition; length not known in advance\n", st.name,
-                 stage_type_name(st.type));
-    else
-      fmt::print("  stage {} ({}): at most {:.3g} steps, about {:.0f} s at {} us per particle-step\n", st.name,
-                 stage_type_name(st.type), steps, steps * particles * kMicrosecondsPerParticleStep * 1e-6,
-                 kMicrosecondsPerParticleStep);
-  }
-  return 0;
-}
-
-int check_scene(const std::string& file) {
-  Scene scene = load_scene(file);
-  fmt::print("{}: valid scene — {} particles, {} walls, {} materials, {} steps ({:.4g} s simulated)\n", file,
-             scene.simulation.particles.size(), scene.simulation.walls.size(), scene.simulation.materials.size(),
-             scene.steps, scene.steps * scene.simulation.settings.time_step);
-  print_time_step(scene);
-  return 0;
 }
 
 struct BenchOptions {
@@ -224,29 +95,6 @@ int bench(const BenchOptions& o) {
   else
     fmt::print("core_to_core_one_way_ns:   not measured (one processor, or two threads could not run at once)\n");
   return 0;
-}
-
-// `grainlab plot`: the figures of runs, drawn by scripts/plot_run.py with Debian's python3
-// (matplotlib, numpy); GRAINLAB_PLOT_SCRIPT names another script (io/installed_files.hpp).
-// Returns the script's status.
-int plot(const std::vector<std::string>& runs, const std::string& out_dir) {
-  const std::string script = installed_script("GRAINLAB_PLOT_SCRIPT", "plot_run.py");
-  const std::string python = "/usr/bin/python3";
-  std::vector<std::string> args{python, script};
-  if (!out_dir.empty()) args.insert(args.end(), {"-o", out_dir});
-  args.push_back("--");  // run directories are never taken for options
-  args.insert(args.end(), runs.begin(), runs.end());
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::fflush(stdout);
-  pid_t pid = 0;
-  if (const int e = posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ); e != 0)
-    throw std::runtime_error(fmt::format("cannot run {}: {}", python, std::strerror(e)));
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) throw std::runtime_error(fmt::format("waiting for {}: {}", python, std::strerror(errno)));
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 }  // namespace
@@ -367,7 +215,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;  // --help is not an error; bad arguments are bad input (2)
   }
   install_interrupt_handlers();
-  apply_stop_with_parent();  // a job of a study stops with its study (lab/study/study_files.hpp)
+  apply_stop_with_parent();  // a job of a study stops with its study (study/study_files.hpp)
   // Line by line, also into a log: an error on stderr then never comes before the lines that
   // preceded it (a study's job log shows the error last, not the version banner).
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
@@ -380,10 +228,13 @@ int main(int argc, char** argv) {
       throw ConfigError(e.what());
     }
     if (run->parsed()) {
-      scene_run = !is_protocol(file);
-      return scene_run ? run_scene(file, out_dir, overwrite) : run_protocol(file, out_dir, overwrite, trial_cache);
+      scene_run = !is_protocol_file(file);
+      return scene_run ? run_scene_file(file, out_dir, overwrite) : run_protocol(file, out_dir, overwrite, trial_cache);
     }
-    if (check->parsed()) return is_protocol(file) ? check_protocol(file) : check_scene(file);
+    if (check->parsed()) {
+      fmt::print("{}", check_input(file));
+      return 0;
+    }
     if (bench_cmd->parsed()) return bench(bench_options);
     if (study_cmd->parsed()) {
       if (study_particles > 0) study_options.study.particles = study_particles;
@@ -414,7 +265,7 @@ int main(int argc, char** argv) {
       fmt::print("done: outputs in {}\n", resume_dir);
       return code;
     }
-    if (plot_cmd->parsed()) return plot(plot_dirs, plot_out);
+    if (plot_cmd->parsed()) return plot_runs(plot_dirs, plot_out);
   } catch (const Interrupted& e) {
     const std::string dir = run->parsed() ? out_dir : resume_dir;
     const std::string during = e.during.empty() ? "" : " " + e.during;

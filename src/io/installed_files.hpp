@@ -1,15 +1,16 @@
 #pragma once
 // The files grainlab ships beside its binary: the scripts `grainlab plot` and `grainlab study`
 // run, the examples, the docs and the benchmark packing. An installed grainlab (cmake --install,
-// the Debian package, pip) finds them in PREFIX/share/grainlab, relative to its own binary
-// (/proc/self/exe), never in the source tree it was built from; a grainlab run from its build
-// tree finds them in that source tree.
+// the Debian package, pip) finds them in PREFIX/share/grainlab, relative to its own files: the
+// binary PREFIX/bin/grainlab, or the Python module under PREFIX/lib/python3.X/.../grainlab/
+// (dladdr), never in the source tree it was built from; code run from its build tree finds them
+// in that source tree.
 #include <string>
 
 namespace grainlab {
 
-// PREFIX/share/grainlab of the running binary when it is there, else the source tree for a
-// binary that lives in its build tree, else "" (an installation without its shared files).
+// PREFIX/share/grainlab above this code's file when it is there, else the source tree for code
+// that lives in its build tree, else "" (an installation without its shared files).
 std::string shared_files_directory();
 
 // A script of scripts/: the environment variable `variable` when set, else the shared files'

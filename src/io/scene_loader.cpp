@@ -201,4 +201,12 @@ Scene load_scene(const std::string& file) {
   return scene;
 }
 
+std::string scene_time_step_text(const Scene& scene) {
+  const auto& e = scene.time_step_estimate;
+  return fmt::format("time step {:.4g} s; critical: Rayleigh {} , stiffness {} , linear {}\n",
+                     scene.simulation.settings.time_step, e.rayleigh > 0 ? fmt::format("{:.4g} s", e.rayleigh) : "n/a",
+                     e.stiffness > 0 ? fmt::format("{:.4g} s", e.stiffness) : "n/a (no contacts yet)",
+                     e.linear > 0 ? fmt::format("{:.4g} s", e.linear) : "n/a");
+}
+
 }  // namespace grainlab

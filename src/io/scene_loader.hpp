@@ -31,4 +31,8 @@ Scene load_scene(const std::string& file);
 // Pieces shared with the lab protocols (the material reader is io/material_reader.hpp).
 void read_simulation_settings(TableReader& t, Settings& s);
 
+// The time step line of a scene: its step and the critical estimates (Rayleigh, stiffness,
+// linear), as `grainlab check` and `grainlab run` print it.
+std::string scene_time_step_text(const Scene& scene);
+
 }  // namespace grainlab

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/simulation.hpp"
 #include "geometry/vec3.hpp"
 
 namespace grainlab::python {
@@ -95,6 +96,10 @@ inline py::array_t<double> vec3_copy(const std::vector<Vec3>& v) {
 inline py::object json_to_python(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
 }
+
+// The touching pairs and grain-wall contacts of the contact view as dicts of arrays.
+py::dict contact_arrays(const Simulation& sim);
+py::dict wall_contact_arrays(const Simulation& sim);
 
 void bind_engine(py::module_& m);
 void bind_lab(py::module_& m);

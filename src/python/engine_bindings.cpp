@@ -16,6 +16,7 @@
 #include "engine/model_checks.hpp"
 #include "engine/simulation.hpp"
 #include "integrate/time_step.hpp"
+#include "io/installed_files.hpp"
 #include "io/scene_loader.hpp"
 #include "io/state_file.hpp"
 #include "python/bindings.hpp"
@@ -151,54 +152,6 @@ std::size_t add_cylinder(Simulation& sim, double radius, double axis_x, double a
   w.z_min = z_min, w.z_max = z_max;
   sim.walls.push_back(w);
   return sim.walls.size() - 1;
-}
-
-// The touching particle pairs of the contact view as arrays (copies), particle ids for i and j.
-py::dict contacts(const Simulation& sim) {
-  std::vector<std::uint32_t> i, j, index_i, index_j;
-  std::vector<Vec3> branch, normal, force, tangential;
-  std::vector<double> overlap, normal_force, stiffness;
-  const auto& id = sim.particles.id;
-  ContactView(sim).for_each_pair([&](const PairContact& c) {
-    i.push_back(id[c.i]), j.push_back(id[c.j]), index_i.push_back(c.i), index_j.push_back(c.j);
-    branch.push_back(c.branch), normal.push_back(c.normal()), force.push_back(c.force_on_j);
-    tangential.push_back(c.tangential_force());
-    overlap.push_back(c.overlap), normal_force.push_back(c.normal_force), stiffness.push_back(c.normal_stiffness);
-  });
-  py::dict d;
-  d["i"] = py::array_t<std::uint32_t>(i.size(), i.data());
-  d["j"] = py::array_t<std::uint32_t>(j.size(), j.data());
-  d["index_i"] = py::array_t<std::uint32_t>(index_i.size(), index_i.data());
-  d["index_j"] = py::array_t<std::uint32_t>(index_j.size(), index_j.data());
-  d["branch"] = vec3_copy(branch);
-  d["normal"] = vec3_copy(normal);
-  d["force_on_j"] = vec3_copy(force);
-  d["tangential_force"] = vec3_copy(tangential);
-  d["overlap"] = py::array_t<double>(overlap.size(), overlap.data());
-  d["normal_force"] = py::array_t<double>(normal_force.size(), normal_force.data());
-  d["normal_stiffness"] = py::array_t<double>(stiffness.size(), stiffness.data());
-  return d;
-}
-
-py::dict wall_contacts(const Simulation& sim) {
-  std::vector<std::uint32_t> particle, index, wall;
-  std::vector<Vec3> point, normal, force;
-  std::vector<double> overlap, normal_force;
-  ContactView(sim).for_each_wall_contact([&](const WallContact& c) {
-    particle.push_back(sim.particles.id[c.particle]), index.push_back(c.particle), wall.push_back(c.wall);
-    point.push_back(c.point), normal.push_back(c.normal), force.push_back(c.force_on_particle);
-    overlap.push_back(c.overlap), normal_force.push_back(c.normal_force);
-  });
-  py::dict d;
-  d["particle"] = py::array_t<std::uint32_t>(particle.size(), particle.data());
-  d["index"] = py::array_t<std::uint32_t>(index.size(), index.data());
-  d["wall"] = py::array_t<std::uint32_t>(wall.size(), wall.data());
-  d["point"] = vec3_copy(point);
-  d["normal"] = vec3_copy(normal);
-  d["force_on_particle"] = vec3_copy(force);
-  d["overlap"] = py::array_t<double>(overlap.size(), overlap.data());
-  d["normal_force"] = py::array_t<double>(normal_force.size(), normal_force.data());
-  return d;
 }
 
 std::string contact_law_name(ContactLaw law) { return law == ContactLaw::hertz_mindlin ? "hertz_mindlin" : "linear_spring"; }
@@ -404,8 +357,8 @@ void bind_engine(py::module_& m) {
       .def("kinetic_energy", &Simulation::kinetic_energy, "J")
       .def("elastic_energy", &Simulation::elastic_energy, "J")
       .def("contact_count", &Simulation::contact_count, "touching particle pairs")
-      .def("contacts", &contacts, "Touching pairs: dict of arrays (i, j are particle ids)")
-      .def("wall_contacts", &wall_contacts, "Touching grain-wall contacts: dict of arrays")
+      .def("contacts", &contact_arrays, "Touching pairs: dict of arrays (i, j are particle ids)")
+      .def("wall_contacts", &wall_contact_arrays, "Touching grain-wall contacts: dict of arrays")
       .def("save_state", [](const Simulation& s, const std::string& path) { save_state(path, s, {}); }, py::arg("path"))
       .def(
           "load_state",
@@ -462,7 +415,7 @@ void bind_engine(py::module_& m) {
         WorkloadSettings ws;
         ws.threads = threads;
         ws.skin = skin;
-        return std::make_unique<Simulation>(make_standard_workload(read_packing(packing), ws));
+        return std::make_unique<Simulation>(make_standard_workload(read_packing(shipped_file(packing)), ws));
       },
       py::arg("packing") = "bench/packing-33480.txt", py::arg("threads") = 0, py::arg("skin") = WorkloadSettings{}.skin,
       "The model of `grainlab bench` (docs/performance.md), initialised: for timing the Python loop against it");

@@ -10,6 +10,8 @@
 #include <string>
 
 #include "lab/triaxial/protocol.hpp"
+#include "io/figures.hpp"
+#include "lab/triaxial/input_check.hpp"
 #include "lab/triaxial/triaxial_lab.hpp"
 #include "python/bindings.hpp"
 #include "util/interrupt.hpp"
@@ -186,6 +188,16 @@ void bind_lab(py::module_& m) {
             p.run.threads = t;
           });
 
+  m.def(
+      "plot",
+      [](const std::vector<std::string>& runs, const std::string& output) {
+        py::gil_scoped_release release;
+        return plot_runs(runs, output);
+      },
+      py::arg("runs"), py::arg("output") = "",
+      "The figures of run directories, as `grainlab plot RUNS -o OUTPUT` draws them; returns the script's exit code");
+  m.def("check", &check_input, py::arg("path"),
+        "What `grainlab check PATH` says of an input (str); raises ConfigError where `grainlab run` would refuse it");
   m.def("load_protocol", &load_protocol, py::arg("path"),
         "Reads and validates a protocol file; raises ConfigError naming file, line, key and reason");
 

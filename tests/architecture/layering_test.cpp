@@ -29,8 +29,9 @@ namespace {
 
 const std::string kRoot = GRAINLAB_SOURCE_DIR;
 
-const std::vector<std::string> kLayers = {"util",    "geometry", "model",   "contact", "walls", "integrate", "control",
-                                          "engine",  "measure",  "io",      "lab",     "bench", "cli", "python"};
+const std::vector<std::string> kLayers = {"util",   "geometry", "model", "contact", "walls", "integrate", "control",
+                                          "engine", "measure",  "io",    "lab",     "study", "bench",     "cli",
+                                          "python"};
 
 int layer_rank(const std::string& folder) {
   const auto it = std::find(kLayers.begin(), kLayers.end(), folder);
@@ -116,6 +117,7 @@ TEST(Layering, CMakeLibrariesFollowTheLayers) {
   };
   const std::vector<Target> targets = {{"grainlab_engine", "util", "engine"}, {"grainlab_measure", "measure", "measure"},
                                        {"grainlab_io", "io", "io"},           {"grainlab_lab", "lab", "lab"},
+                                       {"grainlab_study", "study", "study"},
                                        {"grainlab_bench", "bench", "bench"},  {"_grainlab", "python", "python"},
                                        {"grainlab", "cli", "cli"}};
   auto target_index = [&](const std::string& name) {

@@ -169,3 +169,15 @@ def test_ctrl_c_writes_a_checkpoint_and_resume_ends_identical(runs):
     a = (runs["root"] / "uninterrupted" / "series.csv").read_bytes()
     assert (runs["root"] / "interrupted" / "series.csv").read_bytes() == a
     shutil.rmtree(runs["root"] / "interrupted")
+
+
+def test_plot_from_python_draws_what_the_command_draws(runs, grainlab_binary):
+    """grainlab.plot is the library call `grainlab plot` makes: the same figures, the same data file."""
+    assert grainlab.plot([str(runs["python"])], str(runs["root"] / "figures-python")) == 0
+    subprocess.run([grainlab_binary, "plot", str(runs["python"]), "-o", str(runs["root"] / "figures-cli")], check=True,
+                   stdout=subprocess.DEVNULL)
+    python_files = sorted(p.name for p in (runs["root"] / "figures-python").iterdir())
+    assert "plot-data.json" in python_files and any(name.endswith(".png") for name in python_files)
+    assert python_files == sorted(p.name for p in (runs["root"] / "figures-cli").iterdir())
+    assert (runs["root"] / "figures-python" / "plot-data.json").read_text() == \
+        (runs["root"] / "figures-cli" / "plot-data.json").read_text().replace("figures-cli", "figures-python")

@@ -117,3 +117,16 @@ def test_the_version_of_the_module_is_the_commands(grainlab_binary):
     build = grainlab.build_info()
     assert build["version"] == grainlab.__version__
     assert f"commit:      {build['commit']}" in text and f"compiler:    {build['compiler']}" in text
+
+
+def test_check_is_the_commands_check(tmp_path, grainlab_binary):
+    import subprocess
+
+    good = tmp_path / "good.toml"
+    good.write_text(grainlab.to_toml(PROTOCOL))
+    assert grainlab.check(str(good)) == subprocess.run([grainlab_binary, "check", str(good)], capture_output=True,
+                                                       text=True, check=True).stdout
+    bad = tmp_path / "bad.toml"
+    bad.write_text(grainlab.to_toml({**PROTOCOL, "specimen": {**PROTOCOL["specimen"], "allow_small_diameter_ratio": False}}))
+    with pytest.raises(grainlab.ConfigError, match="below the criterion D/d_max"):
+        grainlab.check(str(bad))

@@ -59,6 +59,26 @@ void CellPreparation::place_gas(const std::vector<double>& diameters, double edg
   sim.settings.periodic = box;
 }
 
+double periodic_cell_edge(const ProtocolSpec& spec, const SpecimenPlan& plan) {
+  // The cubic cell at e0: V_s (1 + e) = edge^3.
+  return std::cbrt(plan.solid_volume * (1 + spec.specimen->target_void_ratio.value_or(0.6)));
+}
+
+double smallest_periodic_cell_edge(const ProtocolSpec& spec, const SpecimenPlan& plan) {
+  // Minimum image needs every cutoff below half the edge (geometry/neighbor_list.hpp), with a
+  // margin for the compaction's overshoot.
+  return 2.5 * (plan.d_max + largest_verlet_skin(spec.run, plan.d_min));
+}
+
+double refuse_small_cell(const ProtocolSpec& spec, const SpecimenPlan& plan) {
+  const double edge = periodic_cell_edge(spec, plan), smallest = smallest_periodic_cell_edge(spec, plan);
+  if (edge < smallest)
+    throw ConfigError(fmt::format("{}: key 'specimen.particles': the periodic cell would be {:.3f} mm = {:.2f} d_max at "
+                                  "e0, below the {:.3f} mm (2.5 (d_max + skin)) a cell needs; use more particles",
+                                  spec.file, edge * 1e3, edge / plan.d_max, smallest * 1e3));
+  return edge;
+}
+
 nlohmann::json CellPreparation::run() {
   const SpecimenSpec& s = *spec_.specimen;
   const auto start = Clock::now();
@@ -71,15 +91,7 @@ nlohmann::json CellPreparation::run() {
   lab.max_diameter = plan.d_max;
   lab.grain_friction = spec_.grain.friction;
   lab.density_scaling = spec_.density_scaling;
-  const double void_ratio_for_size = s.target_void_ratio.value_or(0.6);
-  const double edge_final = std::cbrt(plan.solid_volume * (1 + void_ratio_for_size));
-  const double skin = largest_verlet_skin(spec_.run, plan.d_min);
-  // Minimum image needs every cutoff below half the edge (geometry/neighbor_list.hpp), with a
-  // margin for the compaction's overshoot.
-  if (edge_final < 2.5 * (plan.d_max + skin))
-    throw ConfigError(fmt::format("{}: key 'specimen.particles': the periodic cell would be {:.3f} mm = {:.2f} d_max "
-                                  "at e0, below the 2.5 d_max a cell needs; use more particles",
-                                  spec_.file, edge_final * 1e3, edge_final / plan.d_max));
+  const double edge_final = refuse_small_cell(spec_, plan);
   nlohmann::json report;
   report["boundary"] = "periodic";
   report["particles"] = plan.diameters.size();

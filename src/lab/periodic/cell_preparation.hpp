@@ -18,6 +18,13 @@ namespace grainlab {
 // places spheres without overlap up to about 0.38).
 inline constexpr double kCellGasSolidFraction = 0.3;
 
+// The cubic cell's edge at e0, the smallest edge a cell may have (2.5 times the largest
+// cutoff, d_max + skin), and the refusal (ConfigError) of a cell below it, returning the edge:
+// the limit the preparation and `grainlab check` share.
+double periodic_cell_edge(const ProtocolSpec& spec, const SpecimenPlan& plan);
+double smallest_periodic_cell_edge(const ProtocolSpec& spec, const SpecimenPlan& plan);
+double refuse_small_cell(const ProtocolSpec& spec, const SpecimenPlan& plan);
+
 class CellPreparation {
  public:
   CellPreparation(const ProtocolSpec& spec, PeriodicCellWing& wing, StageRunner& runner, bool quiet);

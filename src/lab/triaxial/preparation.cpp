@@ -24,6 +24,17 @@ constexpr double kPa = 1e3;
 constexpr double kPlacementScale = 1.25;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 }  // namespace
+void refuse_small_diameter_ratio(const ProtocolSpec& spec, const SpecimenPlan& plan) {
+  const SpecimenSpec& s = *spec.specimen;
+  if (plan.diameter_ratio >= s.min_diameter_ratio || s.allow_small_diameter_ratio) return;
+  throw ConfigError(fmt::format(
+      "{}: key 'specimen.{}': the specimen diameter would be {:.3f} mm = {:.2f} d_max (d_max = {:.3f} mm), below the "
+      "criterion D/d_max >= {} (Head 1994, the paper); use more particles or a narrower grading, or set "
+      "specimen.allow_small_diameter_ratio = true",
+      spec.file, s.particle_count > 0 ? "particles" : "diameter_mm", plan.diameter * 1e3, plan.diameter_ratio,
+      plan.d_max * 1e3, s.min_diameter_ratio));
+}
+
 SpecimenPreparation::SpecimenPreparation(const ProtocolSpec& spec, TriaxialWing& wing, StageRunner& runner, bool quiet)
     : spec_(spec), wing_(wing), runner_(runner), sim(wing.sim), lab(wing.lab), quiet_(quiet) {}
 
@@ -38,13 +49,7 @@ nlohmann::json SpecimenPreparation::run() {
   const double d_max = plan.d_max, d_min = plan.d_min, diameter = plan.diameter, ratio = plan.diameter_ratio;
   lab.mean_diameter = plan.d_mean;
   lab.max_diameter = d_max;
-  if (ratio < s.min_diameter_ratio && !s.allow_small_diameter_ratio)
-    throw ConfigError(fmt::format(
-        "{}: key 'specimen.{}': the specimen diameter would be {:.3f} mm = {:.2f} d_max (d_max = {:.3f} mm), below the "
-        "criterion D/d_max >= {} (Head 1994, the paper); use more particles or a narrower grading, or set "
-        "specimen.allow_small_diameter_ratio = true",
-        spec_.file, s.particle_count > 0 ? "particles" : "diameter_mm", diameter * 1e3, ratio, d_max * 1e3,
-        s.min_diameter_ratio));
+  refuse_small_diameter_ratio(spec_, plan);
   nlohmann::json report;
   report["particles"] = diameters.size();
   report["diameter_ratio_D_over_dmax"] = ratio;

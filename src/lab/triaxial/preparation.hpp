@@ -30,6 +30,9 @@ struct SpecimenPlan {
 // particle volume) above kMaxSpecimenParticles, or the memory the preparation needs (about
 // kPreparationBytesPerParticle each) above the machine's (MemTotal in /proc/meminfo).
 SpecimenPlan plan_specimen(const ProtocolSpec& spec, Random& random);
+// Refuses (ConfigError) a cylinder specimen below the protocol's D/d_max criterion, unless it
+// allows one: what the preparation and `grainlab check` both apply.
+void refuse_small_diameter_ratio(const ProtocolSpec& spec, const SpecimenPlan& plan);
 
 inline constexpr double kMaxSpecimenParticles = 5e7;
 inline constexpr double kPreparationBytesPerParticle = 2048;  // peak while compacting (model copies, lists)

@@ -185,6 +185,8 @@ ProtocolSpec load_protocol(const std::string& file) {
   ProtocolSpec p;
   p.file = file;
   if (auto t = root.table("simulation")) {
+    for (const char* key : {"time_step_factor", "local_damping", "density_scaling"})
+      if (t->has(key)) p.given_model_keys[std::string("simulation.") + key] = t->location(key);
     p.time_step_factor = t->number("time_step_factor", 0.5);
     t->require_range("time_step_factor", p.time_step_factor, 0.0, 1.0, true, false);
     p.local_damping = t->number("local_damping", 0.1);
@@ -202,6 +204,8 @@ ProtocolSpec load_protocol(const std::string& file) {
   }
   // The paper's grain (G = 12 GPa, nu = 0.15, mu = 0.3, rho = 2650 kg/m^3) for every key left out.
   const Material paper_grain{"grain", 2650.0, 12e9, 0.15, 0.3};
+  for (const char* table : {"material", "wall_material", "compaction_servo"})
+    if (root.has(table)) p.given_model_keys[table] = root.location(table);
   if (auto t = root.table("material")) p.grain = read_material(*t, ContactLaw::hertz_mindlin, &paper_grain);
   else p.grain = paper_grain;
   p.wall = p.grain;

@@ -2,6 +2,7 @@
 // A triaxial test protocol (the cylinder or the periodic-cell wing): material, specimen (or a saved state to start from), servo and
 // output settings, and an ordered list of stages with stop conditions. Read from TOML; every
 // key is documented in docs/protocol-reference.md.
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,11 +55,24 @@ struct ProtocolSpec {
   std::string start_state_location;         // "file:line" of start.state, for errors about that file
   std::vector<StageSpec> stages;
   RunSettings run;                          // series, checkpoints, progress, threads, quasi-static limit
+  // The model keys this file gives itself ("simulation.local_damping", "material", ...), each
+  // with its "file:line": a [start] protocol applies them to its state or refuses them
+  // (apply_start_protocol), never ignores them.
+  std::map<std::string, std::string> given_model_keys;
   // How the protocol's stages are controlled: its servo and equilibrium criterion.
   StageControl stage_control() const;
 };
 
 // Reads and validates; throws ConfigError with file, line, key and reason.
 ProtocolSpec load_protocol(const std::string& file);
+
+// A [start] protocol's model keys on the state it starts from (lab/triaxial/start_protocol.cpp):
+// simulation.local_damping is applied; simulation.time_step_factor sets the time step to that
+// factor of the Rayleigh step of the state's smallest sphere (the state's own step is kept
+// where the two agree to 1e-12); simulation.density_scaling, [material] and [wall_material] must
+// agree with the state (its masses and materials are the specimen's), and [compaction_servo]
+// is refused (only a preparation uses it): ConfigError with the key, its line and the reason.
+// `state_density_scaling`: the scaling the state's specimen was prepared with.
+void apply_start_protocol(const ProtocolSpec& spec, Simulation& sim, double state_density_scaling);
 
 }  // namespace grainlab

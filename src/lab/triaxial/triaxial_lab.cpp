@@ -1,5 +1,7 @@
 #include "lab/triaxial/triaxial_lab.hpp"
 
+#include "lab/triaxial/input_check.hpp"
+
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -54,7 +56,21 @@ TriaxialTest::TriaxialTest(TriaxialTest&&) noexcept = default;
 
 void TriaxialTest::load_start_state(const std::string& path) {
   runner_->load_model_state(path);
+  adopt_loaded_state();
+}
+
+void TriaxialTest::load_protocol_start_state() {
+  try {
+    runner_->load_model_state(spec_->start_state);
+  } catch (const std::exception& e) {
+    throw ConfigError(fmt::format("{}: key 'start.state': {}", spec_->start_state_location, e.what()));
+  }
+  adopt_loaded_state();
+}
+
+void TriaxialTest::adopt_loaded_state() {
   apply_run_settings(sim(), spec_->run);
+  apply_start_protocol(*spec_, sim(), wing_ ? wing_->lab.density_scaling : cell_->lab.density_scaling);
 }
 
 int TriaxialTest::run() {
@@ -63,13 +79,9 @@ int TriaxialTest::run() {
   // Bad input first, before the output directory is touched: a specimen too large to prepare,
   // a start state that cannot be read.
   if (spec_->specimen) {
-    check_specimen_size(*spec_);
+    refuse_unpreparable_specimen(*spec_);  // the refusals of `grainlab check` (input_check.hpp)
   } else {
-    try {
-      load_start_state(spec_->start_state);
-    } catch (const std::exception& e) {
-      throw ConfigError(fmt::format("{}: key 'start.state': {}", spec_->start_state_location, e.what()));
-    }
+    load_protocol_start_state();
   }
   const std::string text = read_text(spec_->file);
   // Its inputs never lie where it writes or removes (a [start] state inside the output directory).

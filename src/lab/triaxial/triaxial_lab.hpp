@@ -36,7 +36,12 @@ class TriaxialTest {
   // `trial_cache`: as the member below, for a preparation that goes on.
   static int resume(const std::string& directory, bool quiet = false, int threads = 0, const std::string& trial_cache = "");
 
+  // A saved state into the model: the run's settings and the protocol's model keys applied to it
+  // (apply_start_protocol: applied or refused, never ignored).
   void load_start_state(const std::string& path);
+  // The protocol's own [start] state, as run() loads it: ConfigError naming start.state when it
+  // cannot be read, or naming the key a [start] protocol may not give.
+  void load_protocol_start_state();
   // One stage on the model as it is (no series: recording starts with run()).
   // std::logic_error before a specimen is there (run() prepares or loads it, load_start_state).
   StageResult run_stage(const StageSpec& stage, std::size_t index) {
@@ -76,6 +81,7 @@ class TriaxialTest {
   std::unique_ptr<StageRunner> runner_;
   TestWing& wing() const { return wing_ ? static_cast<TestWing&>(*wing_) : *cell_; }
   void require_specimen(const char* what) const;
+  void adopt_loaded_state();
   const TriaxialWing& cylinder() const;
   const PeriodicCellWing& cell() const;
   // From the preparation (or the start state) on: the stages, their records. `resume_preparation`:

@@ -1,11 +1,11 @@
-#include "lab/study/study_directory.hpp"
+#include "study/study_directory.hpp"
 
 #include <filesystem>
 #include <fmt/format.h>
 #include <thread>
 
 #include "io/toml_reader.hpp"
-#include "lab/study/study_files.hpp"
+#include "study/study_files.hpp"
 
 namespace grainlab {
 

@@ -1,4 +1,4 @@
-#include "lab/study/slurm_submit.hpp"
+#include "study/slurm_submit.hpp"
 
 #include <sys/stat.h>
 
@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "io/toml_reader.hpp"
-#include "lab/study/study_directory.hpp"
-#include "lab/study/study_files.hpp"
+#include "study/study_directory.hpp"
+#include "study/study_files.hpp"
 
 namespace grainlab {
 

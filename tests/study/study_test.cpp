@@ -188,7 +188,7 @@ TEST(Study, InterruptedAndResumedGivesTheSameReport) {
 
 TEST(Study, TheLastTestGoesOnWithTheIdleThreadsAndTheSameResults) {
   // -j 2: once nothing is left to start, the last running test is stopped at a checkpoint and
-  // resumed with both threads (lab/study/study_runner.cpp). -j 1 never has an idle thread. Every
+  // resumed with both threads (study/study_runner.cpp). -j 1 never has an idle thread. Every
   // job's series is the same to the last byte.
   // One specimen and one test whose CSD stage runs 80,000 steps (a slow p' ramp): seconds, so
   // that the test is still running when the signal comes.

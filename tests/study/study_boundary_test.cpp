@@ -5,7 +5,7 @@
 
 #include <fstream>
 
-#include "lab/study/study_spec.hpp"
+#include "study/study_spec.hpp"
 #include "lab/triaxial/protocol.hpp"
 #include "support/files.hpp"
 

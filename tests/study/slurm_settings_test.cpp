@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "lab/study/slurm_settings.hpp"
+#include "study/slurm_settings.hpp"
 #include "support/files.hpp"
 
 namespace {
@@ -38,6 +38,7 @@ TEST(SlurmSettings, BadSlurmInputIsRefusedBeforeAnythingIsWritten) {
   const std::string study = std::string(R"(
 [protocol.specimen]
 particles = 400
+allow_small_diameter_ratio = true
 p0_kPa = 200.0
 [[specimens]]
 name = "a"

@@ -9,7 +9,7 @@
 
 #include <toml++/toml.h>
 
-#include "lab/study/slurm_settings.hpp"
+#include "study/slurm_settings.hpp"
 
 namespace grainlab {
 

@@ -1,13 +1,13 @@
 #pragma once
-// `grainlab study`: runs a study's jobs (lab/study/study_spec.hpp) side by side, each as its
+// `grainlab study`: runs a study's jobs (study/study_spec.hpp) side by side, each as its
 // own `grainlab run` process with its own run directory, log and threads; tests start when
-// their specimen is prepared, in the study directory of lab/study/study_directory.hpp.
+// their specimen is prepared, in the study directory of study/study_directory.hpp.
 // Ctrl-C or SIGTERM stops every job at a checkpoint; `--resume` (or `grainlab resume DIR`)
 // continues unfinished jobs from their checkpoints and skips finished ones.
 #include <string>
 
-#include "lab/study/study_directory.hpp"
-#include "lab/study/study_spec.hpp"
+#include "study/study_directory.hpp"
+#include "study/study_spec.hpp"
 
 namespace grainlab {
 

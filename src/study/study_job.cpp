@@ -1,4 +1,4 @@
-#include "lab/study/study_job.hpp"
+#include "study/study_job.hpp"
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -13,7 +13,7 @@
 
 #include "io/run_directory.hpp"
 #include "io/toml_reader.hpp"
-#include "lab/study/study_files.hpp"
+#include "study/study_files.hpp"
 #include "util/interrupt.hpp"
 
 namespace grainlab {

@@ -30,7 +30,7 @@ const std::string kReport = std::string("GRAINLAB_REPORT_SCRIPT=") + GRAINLAB_SO
 
 nlohmann::json load(const std::string& path) { return nlohmann::json::parse(read_file(path)); }
 
-// The tiny study of tests/lab/study_test.cpp; `csd_steps`: the CSD stage's length (a slow p'
+// The tiny study of tests/study/study_test.cpp; `csd_steps`: the CSD stage's length (a slow p'
 // ramp that never reaches its stop: the test job runs that many steps), `tests`: the [[tests]].
 std::string tiny_study(const std::string& name, int csd_steps, const std::string& tests) {
   std::string csd = read_file(kSupport + "tiny-study-csd.toml");

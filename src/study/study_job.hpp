@@ -1,12 +1,12 @@
 #pragma once
 // One job of a study, run in the foreground: what a cluster's job script runs
-// (`grainlab study DIR --job NAME`, lab/study/slurm_submit.hpp). The job's own run directory,
+// (`grainlab study DIR --job NAME`, study/slurm_submit.hpp). The job's own run directory,
 // log and protocol are the ones the local runner uses; its entry in study.json is updated under
 // the study.json lock, so jobs running side by side on a cluster never lose each other's.
 #include <string>
 #include <vector>
 
-#include "lab/study/study_spec.hpp"
+#include "study/study_spec.hpp"
 
 namespace grainlab {
 

@@ -10,8 +10,8 @@
 // its time limit, the job writes its checkpoint and the script requeues it to resume.
 #include <string>
 
-#include "lab/study/slurm_settings.hpp"
-#include "lab/study/study_spec.hpp"
+#include "study/slurm_settings.hpp"
+#include "study/study_spec.hpp"
 
 namespace grainlab {
 

@@ -1,4 +1,4 @@
-// `grainlab study DIR --status` (declared in lab/study/slurm_submit.hpp).
+// `grainlab study DIR --status` (declared in study/slurm_submit.hpp).
 #include <filesystem>
 #include <fmt/format.h>
 #include <map>
@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 
 #include "io/toml_reader.hpp"
-#include "lab/study/slurm_submit.hpp"
-#include "lab/study/study_directory.hpp"
-#include "lab/study/study_files.hpp"
-#include "lab/study/study_job.hpp"
+#include "study/slurm_submit.hpp"
+#include "study/study_directory.hpp"
+#include "study/study_files.hpp"
+#include "study/study_job.hpp"
 
 namespace grainlab {
 

@@ -1,4 +1,4 @@
-#include "lab/study/study_spec.hpp"
+#include "study/study_spec.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -14,8 +14,7 @@
 #include <sstream>
 
 #include "io/toml_reader.hpp"
-#include "lab/triaxial/preparation.hpp"
-#include "lab/triaxial/protocol.hpp"
+#include "lab/triaxial/input_check.hpp"
 
 namespace grainlab {
 
@@ -232,8 +231,7 @@ StudySpec load_study(const std::string& file, const StudyOptions& options) {
       if (!written) throw std::runtime_error(fmt::format("cannot write {}", path));
     }
     try {
-      const ProtocolSpec protocol = load_protocol(path);
-      if (protocol.specimen) check_specimen_size(protocol);
+      validate_protocol_file(path);
     } catch (const ConfigError& e) {
       // Named by the study file and the job: the checked copy is gone when the message is read.
       std::string why = e.what();

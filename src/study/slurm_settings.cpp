@@ -1,4 +1,4 @@
-#include "lab/study/slurm_settings.hpp"
+#include "study/slurm_settings.hpp"
 
 #include <cctype>
 

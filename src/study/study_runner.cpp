@@ -1,4 +1,4 @@
-#include "lab/study/study_runner.hpp"
+#include "study/study_runner.hpp"
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -15,9 +15,9 @@
 #include <nlohmann/json.hpp>
 
 #include "io/toml_reader.hpp"
-#include "lab/study/study_directory.hpp"
-#include "lab/study/study_files.hpp"
-#include "lab/study/study_job.hpp"
+#include "study/study_directory.hpp"
+#include "study/study_files.hpp"
+#include "study/study_job.hpp"
 #include "util/interrupt.hpp"
 
 namespace grainlab {

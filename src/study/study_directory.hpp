@@ -1,6 +1,6 @@
 #pragma once
-// A study directory, opened for a run (lab/study/study_runner.hpp) or a submission to a
-// cluster (lab/study/slurm_submit.hpp): created on the first start, refused when it already
+// A study directory, opened for a run (study/study_runner.hpp) or a submission to a
+// cluster (study/slurm_submit.hpp): created on the first start, refused when it already
 // holds a study and --resume was not given, or when the study file no longer makes the jobs it
 // started with. The layout:
 //   study.toml        the study file as given      study.json   each job's state and times
@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "lab/study/study_spec.hpp"
+#include "study/study_spec.hpp"
 
 namespace grainlab {
 

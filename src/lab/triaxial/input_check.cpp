@@ -1,0 +1,117 @@
+#include "lab/triaxial/input_check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <optional>
+
+#include "io/scene_loader.hpp"
+#include "io/toml_reader.hpp"
+#include "lab/periodic/cell_preparation.hpp"
+#include "lab/triaxial/preparation.hpp"
+#include "lab/triaxial/protocol.hpp"
+#include "lab/triaxial/triaxial_lab.hpp"
+
+namespace grainlab {
+
+bool is_protocol_file(const std::string& file) {
+  const toml::table t = parse_toml_file(file);
+  return t.contains("specimen") || t.contains("start") || t.contains("stages");
+}
+
+namespace {
+
+std::string check_protocol(const std::string& file) {
+  const ProtocolSpec spec = load_protocol(file);
+  if (spec.specimen) check_specimen_size(spec);  // before anything is drawn
+  // [start]: the state, read and the protocol's model keys applied to it (or refused) as a run
+  // does, before the protocol is called valid.
+  std::optional<TriaxialTest> start;
+  if (!spec.specimen) {
+    start.emplace(spec, "");
+    start->quiet = true;
+    start->load_protocol_start_state();
+  }
+  std::size_t particles = 0;
+  double time_step = 0.0;
+  std::string specimen;
+  if (spec.specimen) {
+    // The sizes the preparation will draw (same seed, same function), the specimen they make,
+    // and the refusals the preparation would make of it.
+    const SpecimenSpec& s = *spec.specimen;
+    Random random{s.seed};
+    const SpecimenPlan plan = plan_specimen(spec, random);
+    particles = plan.diameters.size();
+    time_step = plan.time_step;
+    if (spec.boundary == Boundary::periodic) {
+      const double edge = refuse_small_cell(spec, plan);
+      specimen = fmt::format("  specimen: {} particles in a periodic cell of edge {:.3f} mm at e = {}, edge/d_max = {:.2f} "
+                             "(at least {:.2f}: 2.5 (d_max + skin)), p'0 = {} kPa\n",
+                             particles, edge * 1e3, s.target_void_ratio.value_or(0.6), edge / plan.d_max,
+                             smallest_periodic_cell_edge(spec, plan) / plan.d_max, s.confining_stress / 1e3);
+    } else {
+      refuse_small_diameter_ratio(spec, plan);
+      specimen = fmt::format("  specimen: {} particles, D = {:.3f} mm, H = {:.3f} mm at e = {}, D/d_max = {:.2f} "
+                             "(criterion {}{}), p'0 = {} kPa\n",
+                             particles, plan.diameter * 1e3, plan.height * 1e3, s.target_void_ratio.value_or(0.6),
+                             plan.diameter_ratio, s.min_diameter_ratio,
+                             plan.diameter_ratio < s.min_diameter_ratio ? ", overridden" : "", s.confining_stress / 1e3);
+    }
+  } else {
+    const Simulation& state = start->sim();
+    particles = state.particles.size();
+    time_step = state.settings.time_step;
+    specimen = fmt::format("  starts from {}: {} particles at step {}\n", spec.start_state, particles, state.step);
+  }
+  std::string out = fmt::format("{}: valid protocol, {} stages\n", file, spec.stages.size()) + specimen;
+  if (spec.specimen || spec.given_model_keys.count("simulation.time_step_factor"))
+    out += fmt::format("  time step {:.4g} s ({} x the Rayleigh step of the smallest sphere)\n", time_step,
+                       spec.time_step_factor);
+  else
+    out += fmt::format("  time step {:.4g} s (the start state's)\n", time_step);
+  // Nominal cost, measured on the development machine for a 3,000-sphere specimen; run
+  // `grainlab bench` for this machine's figure.
+  constexpr double kMicrosecondsPerParticleStep = 0.25;
+  for (const StageSpec& st : spec.stages) {
+    double steps = NAN;
+    if (st.stop.max_steps) steps = static_cast<double>(*st.stop.max_steps);
+    if (st.stop.axial_strain && st.axial_strain_rate > 0)
+      steps = std::min(std::isnan(steps) ? INFINITY : steps, *st.stop.axial_strain / (st.axial_strain_rate * time_step));
+    if (st.stop.time) steps = std::min(std::isnan(steps) ? INFINITY : steps, *st.stop.time / time_step);
+    if (std::isnan(steps))
+      out += fmt::format("  stage {} ({}): ends on a stress or instability condition; length not known in advance\n",
+                         st.name, stage_type_name(st.type));
+    else
+      out += fmt::format("  stage {} ({}): at most {:.3g} steps, about {:.0f} s at {} us per particle-step\n", st.name,
+                         stage_type_name(st.type), steps, steps * particles * kMicrosecondsPerParticleStep * 1e-6,
+                         kMicrosecondsPerParticleStep);
+  }
+  return out;
+}
+
+std::string check_scene(const std::string& file) {
+  const Scene scene = load_scene(file);
+  return fmt::format("{}: valid scene — {} particles, {} walls, {} materials, {} steps ({:.4g} s simulated)\n", file,
+                     scene.simulation.particles.size(), scene.simulation.walls.size(), scene.simulation.materials.size(),
+                     scene.steps, scene.steps * scene.simulation.settings.time_step) +
+         scene_time_step_text(scene);
+}
+
+}  // namespace
+
+void refuse_unpreparable_specimen(const ProtocolSpec& spec) {
+  if (!spec.specimen) return;
+  check_specimen_size(spec);  // before anything is drawn
+  Random random{spec.specimen->seed};
+  const SpecimenPlan plan = plan_specimen(spec, random);
+  if (spec.boundary == Boundary::periodic) refuse_small_cell(spec, plan);
+  else refuse_small_diameter_ratio(spec, plan);
+}
+
+void validate_protocol_file(const std::string& file) { refuse_unpreparable_specimen(load_protocol(file)); }
+
+std::string check_input(const std::string& file) {
+  return is_protocol_file(file) ? check_protocol(file) : check_scene(file);
+}
+
+}  // namespace grainlab
