@@ -126,17 +126,17 @@ add_library(grainlab_lab
   src/lab/checkpoint.cpp
   src/lab/stage_runner.cpp
   src/lab/friction_search.cpp
-  src/lab/triaxial/protocol.cpp
-  src/lab/triaxial/start_protocol.cpp
-  src/lab/triaxial/input_check.cpp
+  src/lab/protocol.cpp
+  src/lab/start_protocol.cpp
+  src/lab/run/input_check.cpp
   src/lab/triaxial/cell_drive.cpp
   src/lab/triaxial/triaxial_measures.cpp
   src/lab/triaxial/triaxial_wing.cpp
   src/lab/triaxial/preparation.cpp
   src/lab/triaxial/preparation_checkpoint.cpp
   src/lab/triaxial/compaction_trial_cache.cpp
-  src/lab/triaxial/specimen_plan.cpp
-  src/lab/triaxial/triaxial_lab.cpp
+  src/lab/specimen_plan.cpp
+  src/lab/run/triaxial_test.cpp
   src/lab/periodic/cell_stress.cpp
   src/lab/periodic/cell_drive.cpp
   src/lab/periodic/cell_measures.cpp

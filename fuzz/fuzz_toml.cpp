@@ -11,7 +11,7 @@
 
 #include "io/scene_loader.hpp"
 #include "lab/triaxial/preparation.hpp"
-#include "lab/triaxial/protocol.hpp"
+#include "lab/protocol.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::string path = "/tmp/grainlab-fuzz-toml-" + std::to_string(getpid()) + ".toml";

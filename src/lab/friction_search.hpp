@@ -3,14 +3,23 @@
 // boundary: compactions to p'0 at different grain frictions until the void ratio reached is
 // within the tolerance of the target e0 — the frictionless compaction first (the densest), then
 // the test friction (the loosest), then regula falsi (Illinois variant) on e(mu) = e0.
+#include <cstdint>
 #include <functional>
 #include <string>
 
 #include "engine/simulation.hpp"
 #include "lab/stage_runner.hpp"
-#include "lab/triaxial/protocol.hpp"
+#include "lab/protocol.hpp"
 
 namespace grainlab {
+
+// One compaction trial's result, as every boundary's preparation reports it.
+struct PreparationTrial {
+  double compaction_friction, void_ratio_chamber, void_ratio_interior;
+  std::uint64_t steps;
+  double wall_seconds;       // this run's (a trial from the cache: the time to load it)
+  bool from_cache = false;   // taken from the compaction-trial cache (lab/triaxial/compaction_trial_cache.hpp)
+};
 
 // `trial(mu)`: one compaction at friction mu, returns the void ratio it reached (the one the
 // target refers to); `closest()`: {void ratio, friction} of the best trial so far (messages).

@@ -9,10 +9,10 @@
 #include <csignal>
 #include <string>
 
-#include "lab/triaxial/protocol.hpp"
+#include "lab/protocol.hpp"
 #include "io/figures.hpp"
-#include "lab/triaxial/input_check.hpp"
-#include "lab/triaxial/triaxial_lab.hpp"
+#include "lab/run/input_check.hpp"
+#include "lab/run/triaxial_test.hpp"
 #include "python/bindings.hpp"
 #include "util/interrupt.hpp"
 

@@ -14,7 +14,7 @@
 #include <sstream>
 
 #include "io/toml_reader.hpp"
-#include "lab/triaxial/input_check.hpp"
+#include "lab/run/input_check.hpp"
 
 namespace grainlab {
 

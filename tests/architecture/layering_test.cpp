@@ -29,16 +29,30 @@ namespace {
 
 const std::string kRoot = GRAINLAB_SOURCE_DIR;
 
-const std::vector<std::string> kLayers = {"util",   "geometry", "model", "contact", "walls", "integrate", "control",
-                                          "engine", "measure",  "io",    "lab",     "study", "bench",     "cli",
-                                          "python"};
+// The lab is three storeys: its core (src/lab/*: the stage runner, the protocol, the wing
+// interface), the wings (src/lab/triaxial/, src/lab/periodic/: one boundary each, side by side,
+// never including each other) and the run of a protocol on the wing it names (src/lab/run/).
+const std::vector<std::string> kLayers = {"util",     "geometry", "model",   "contact", "walls", "integrate",
+                                          "control",  "engine",   "measure", "io",      "lab",   "lab/wings",
+                                          "lab/run",  "study",    "bench",   "cli",     "python"};
+const std::vector<std::string> kWings = {"lab/triaxial", "lab/periodic"};
 
-int layer_rank(const std::string& folder) {
-  const auto it = std::find(kLayers.begin(), kLayers.end(), folder);
+bool is_wing(const std::string& layer) { return std::find(kWings.begin(), kWings.end(), layer) != kWings.end(); }
+
+int layer_rank(const std::string& layer) {
+  const auto it = std::find(kLayers.begin(), kLayers.end(), is_wing(layer) ? std::string("lab/wings") : layer);
   return it == kLayers.end() ? -1 : static_cast<int>(it - kLayers.begin());
 }
 
-std::string first_component(const std::string& path) { return path.substr(0, path.find('/')); }
+// The layer of a path under src/ (or of an included header): its folder, and for the lab its
+// storey: "lab", "lab/run" or the wing ("lab/triaxial").
+std::string first_component(const std::string& path) {
+  const std::string folder = path.substr(0, path.find('/'));
+  if (folder != "lab" || path.find('/') == std::string::npos) return folder;
+  const std::string rest = path.substr(4);
+  if (rest.find('/') == std::string::npos) return "lab";  // a file of the core
+  return "lab/" + rest.substr(0, rest.find('/'));
+}
 
 std::string join(const std::vector<std::string>& lines) {
   std::string s;
@@ -72,8 +86,10 @@ std::vector<std::string> layering_violations(const std::string& root, std::size_
       ++checked;
       const int rank = layer_rank(first_component(header));
       const std::string where = f.path + ":" + std::to_string(line_number) + " -> " + header;
+      const std::string layer = first_component(header);
       if (rank < 0) out.push_back(where + " (not a layer)");
       else if (rank > layer_rank(own)) out.push_back(where);
+      else if (is_wing(own) && is_wing(layer) && layer != own) out.push_back(where + " (another wing)");
     }
   }
   if (includes_checked) *includes_checked = checked;
@@ -103,7 +119,13 @@ TEST(Layering, CheckerReportsAHigherLayerAndAnUnknownFolder) {
   write_source(root, "src/model/bad.hpp", "#pragma once\n// x\n#include \"engine/simulation.hpp\"\n");
   write_source(root, "src/lab/triaxial/wing.hpp", "#include \"measure/contact_stress.hpp\"\n#include \"cli/x.hpp\"\n");
   write_source(root, "src/util/odd.hpp", "  #  include \"thirdparty/x.hpp\"\n");
-  const std::vector<std::string> expected = {"src/lab/triaxial/wing.hpp:2 -> cli/x.hpp",
+  // A wing including another wing, or the run above them; the core including a wing.
+  write_source(root, "src/lab/periodic/peer.hpp", "#include \"lab/triaxial/x.hpp\"\n#include \"lab/run/y.hpp\"\n");
+  write_source(root, "src/lab/core.hpp", "#include \"lab/stage.hpp\"\n#include \"lab/periodic/z.hpp\"\n");
+  const std::vector<std::string> expected = {"src/lab/core.hpp:2 -> lab/periodic/z.hpp",
+                                             "src/lab/periodic/peer.hpp:1 -> lab/triaxial/x.hpp (another wing)",
+                                             "src/lab/periodic/peer.hpp:2 -> lab/run/y.hpp",
+                                             "src/lab/triaxial/wing.hpp:2 -> cli/x.hpp",
                                              "src/model/bad.hpp:3 -> engine/simulation.hpp",
                                              "src/util/odd.hpp:1 -> thirdparty/x.hpp (not a layer)"};
   EXPECT_EQ(layering_violations(root), expected);
@@ -116,7 +138,7 @@ TEST(Layering, CMakeLibrariesFollowTheLayers) {
     std::string name, lowest, highest;  // layers it holds
   };
   const std::vector<Target> targets = {{"grainlab_engine", "util", "engine"}, {"grainlab_measure", "measure", "measure"},
-                                       {"grainlab_io", "io", "io"},           {"grainlab_lab", "lab", "lab"},
+                                       {"grainlab_io", "io", "io"},           {"grainlab_lab", "lab", "lab/run"},
                                        {"grainlab_study", "study", "study"},
                                        {"grainlab_bench", "bench", "bench"},  {"_grainlab", "python", "python"},
                                        {"grainlab", "cli", "cli"}};

@@ -1,4 +1,4 @@
-// `grainlab check` and `grainlab run` refuse the same inputs (lab/triaxial/input_check.hpp):
+// `grainlab check` and `grainlab run` refuse the same inputs (lab/run/input_check.hpp):
 // the same readers and the same size limits, so a protocol that check passes is never refused
 // by run, and one check refuses never starts. Periodic cells around the smallest edge a cell may
 // have (2.5 (d_max + skin); check once allowed 2.5 d_max, which run refused), and a cylinder

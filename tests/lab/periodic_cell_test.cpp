@@ -29,8 +29,8 @@
 #include "lab/periodic/cell_wing.hpp"
 #include "lab/stage_runner.hpp"
 #include "io/toml_reader.hpp"
-#include "lab/triaxial/protocol.hpp"
-#include "lab/triaxial/triaxial_lab.hpp"
+#include "lab/protocol.hpp"
+#include "lab/run/triaxial_test.hpp"
 #include "support/files.hpp"
 #include "util/interrupt.hpp"
 

@@ -1,4 +1,4 @@
-// A [start] protocol's model keys (lab/triaxial/start_protocol.cpp): each is applied to the
+// A [start] protocol's model keys (lab/start_protocol.cpp): each is applied to the
 // state or refused with its line and reason, never ignored. local_damping and
 // time_step_factor are applied (the step from the state's smallest sphere; the state's own
 // kept to the bit where they agree); density_scaling, [material] and [wall_material] must agree
@@ -9,8 +9,8 @@
 
 #include "io/state_file.hpp"
 #include "io/toml_reader.hpp"
-#include "lab/triaxial/protocol.hpp"
-#include "lab/triaxial/triaxial_lab.hpp"
+#include "lab/protocol.hpp"
+#include "lab/run/triaxial_test.hpp"
 #include "support/files.hpp"
 #include "support/tiny_runs.hpp"
 

@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "study/study_spec.hpp"
-#include "lab/triaxial/protocol.hpp"
+#include "lab/protocol.hpp"
 #include "support/files.hpp"
 
 using namespace grainlab;

@@ -10,7 +10,8 @@
 
 #include "lab/periodic/cell_wing.hpp"
 #include "lab/stage_runner.hpp"
-#include "lab/triaxial/preparation.hpp"
+#include "lab/friction_search.hpp"
+#include "lab/specimen_plan.hpp"
 
 namespace grainlab {
 

@@ -8,7 +8,7 @@
 
 #include "lab/periodic/cell_measures.hpp"
 #include "lab/test_wing.hpp"
-#include "lab/triaxial/protocol.hpp"
+#include "lab/protocol.hpp"
 
 namespace grainlab {
 

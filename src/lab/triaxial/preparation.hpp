@@ -10,46 +10,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include "lab/friction_search.hpp"
+#include "lab/specimen_plan.hpp"
 #include "lab/stage_runner.hpp"
 #include "lab/triaxial/triaxial_wing.hpp"
 
 namespace grainlab {
 
-// The sizes a specimen spec draws and the specimen they make at the target void ratio: what
-// the preparation uses and what `grainlab check` reports, from the same draw.
-struct SpecimenPlan {
-  std::vector<double> diameters;  // m, descending
-  double solid_volume = 0;        // m^3
-  double d_max = 0, d_min = 0, d_mean = 0;  // m
-  double diameter = 0, height = 0;          // m, at p'0 and the target e0 (0.6 without one)
-  double diameter_ratio = 0;                // D / d_max
-  double time_step = 0;                     // s
-};
-// Refuses (ConfigError) a specimen too large to prepare, before anything is drawn or allocated:
-// the particle count (given, or estimated from the specimen volume and the grading's mean
-// particle volume) above kMaxSpecimenParticles, or the memory the preparation needs (about
-// kPreparationBytesPerParticle each) above the machine's (MemTotal in /proc/meminfo).
-SpecimenPlan plan_specimen(const ProtocolSpec& spec, Random& random);
 // Refuses (ConfigError) a cylinder specimen below the protocol's D/d_max criterion, unless it
 // allows one: what the preparation and `grainlab check` both apply.
 void refuse_small_diameter_ratio(const ProtocolSpec& spec, const SpecimenPlan& plan);
 
-inline constexpr double kMaxSpecimenParticles = 5e7;
-inline constexpr double kPreparationBytesPerParticle = 2048;  // peak while compacting (model copies, lists)
-struct SpecimenSizeEstimate {
-  double particles = 0;     // expected count
-  double bytes = 0;         // peak memory of the preparation
-  double memory_total = 0;  // bytes of this machine (0: unknown)
-};
-SpecimenSizeEstimate estimate_specimen_size(const ProtocolSpec& spec);
-void check_specimen_size(const ProtocolSpec& spec);
-
-struct PreparationTrial {
-  double compaction_friction, void_ratio_chamber, void_ratio_interior;
-  std::uint64_t steps;
-  double wall_seconds;       // this run's (a trial from the cache: the time to load it)
-  bool from_cache = false;   // taken from the compaction-trial cache (compaction_trial_cache.hpp)
-};
 
 class SpecimenPreparation {
  public:

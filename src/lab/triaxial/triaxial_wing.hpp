@@ -6,7 +6,7 @@
 #include <string>
 
 #include "lab/test_wing.hpp"
-#include "lab/triaxial/protocol.hpp"
+#include "lab/protocol.hpp"
 #include "lab/triaxial/triaxial_measures.hpp"
 
 namespace grainlab {

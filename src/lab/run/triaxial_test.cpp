@@ -1,6 +1,6 @@
-#include "lab/triaxial/triaxial_lab.hpp"
+#include "lab/run/triaxial_test.hpp"
 
-#include "lab/triaxial/input_check.hpp"
+#include "lab/run/input_check.hpp"
 
 #include <filesystem>
 #include <fmt/format.h>

@@ -1,4 +1,4 @@
-#include "lab/triaxial/protocol.hpp"
+#include "lab/protocol.hpp"
 
 #include <cmath>
 #include <fmt/format.h>

@@ -1,6 +1,6 @@
 // The specimen a protocol asks for, before any work: its particle sizes (the draw the
 // preparation uses), its size and memory checked against the machine.
-#include "lab/triaxial/preparation.hpp"
+#include "lab/specimen_plan.hpp"
 
 #include <algorithm>
 #include <cmath>

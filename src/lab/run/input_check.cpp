@@ -1,4 +1,4 @@
-#include "lab/triaxial/input_check.hpp"
+#include "lab/run/input_check.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,8 @@
 #include "io/toml_reader.hpp"
 #include "lab/periodic/cell_preparation.hpp"
 #include "lab/triaxial/preparation.hpp"
-#include "lab/triaxial/protocol.hpp"
-#include "lab/triaxial/triaxial_lab.hpp"
+#include "lab/protocol.hpp"
+#include "lab/run/triaxial_test.hpp"
 
 namespace grainlab {
 

@@ -12,7 +12,7 @@
 #include "lab/stage_runner.hpp"
 #include "lab/periodic/cell_wing.hpp"
 #include "lab/triaxial/preparation.hpp"
-#include "lab/triaxial/protocol.hpp"
+#include "lab/protocol.hpp"
 #include "lab/triaxial/triaxial_wing.hpp"
 
 namespace grainlab {

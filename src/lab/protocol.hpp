@@ -66,7 +66,7 @@ struct ProtocolSpec {
 // Reads and validates; throws ConfigError with file, line, key and reason.
 ProtocolSpec load_protocol(const std::string& file);
 
-// A [start] protocol's model keys on the state it starts from (lab/triaxial/start_protocol.cpp):
+// A [start] protocol's model keys on the state it starts from (lab/start_protocol.cpp):
 // simulation.local_damping is applied; simulation.time_step_factor sets the time step to that
 // factor of the Rayleigh step of the state's smallest sphere (the state's own step is kept
 // where the two agree to 1e-12); simulation.density_scaling, [material] and [wall_material] must

@@ -8,7 +8,7 @@
 
 #include "integrate/time_step.hpp"
 #include "io/toml_reader.hpp"
-#include "lab/triaxial/protocol.hpp"
+#include "lab/protocol.hpp"
 
 namespace grainlab {
 
