@@ -17,6 +17,20 @@
 namespace grainlab {
 
 namespace {
+
+// floor(v) clamped to [0, count - 1], in floating point before the conversion: a coordinate of a
+// model that is blowing up (huge, infinite or NaN; the health check reports it at the next
+// series row) lands in an edge cell instead of overflowing the int (undefined behaviour).
+int grid_index(double v, int count) {
+  if (!(v >= 1.0)) return 0;  // also NaN
+  if (v >= static_cast<double>(count - 1)) return count - 1;
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
+
+namespace {
 // scan_cell_run at the active SIMD level.
 std::uint32_t scan_run(const CellOrderedCloud& cloud, std::uint32_t begin, std::uint32_t end, const Vec3& x_i,
                        double radius_i, double skin, const PeriodicBox* box, std::uint32_t* out) {
@@ -67,8 +81,8 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
     std::size_t total = 1;
     for (int k = 0; k < 3; ++k) {
       const double extent = hi[k] - lo[k];
-      cells[k] = std::max(1, static_cast<int>(std::floor(extent / range)));
-      cells[k] = std::min(cells[k], 1 << 10);
+      cells[k] = grid_index(extent / range, (1 << 10) + 1);  // floor(extent / range) in [0, 1024]
+      cells[k] = std::max(1, cells[k]);
       cell_size[k] = extent > 0 ? extent / cells[k] : 1.0;
       total *= static_cast<std::size_t>(cells[k]);
     }
@@ -79,9 +93,7 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
       }
       total = static_cast<std::size_t>(cells[0]) * cells[1] * cells[2];
     }
-    auto cell_coord = [&](const Vec3& x, int k) {
-      return std::clamp(static_cast<int>((x[k] - lo[k]) / cell_size[k]), 0, cells[k] - 1);
-    };
+    auto cell_coord = [&](const Vec3& x, int k) { return grid_index((x[k] - lo[k]) / cell_size[k], cells[k]); };
     // Counting sort of particles into cells (ascending particle index within a cell).
     std::vector<std::uint32_t> cell_of(n), cell_start(total + 1, 0), cell_particles(n);
     for (std::size_t i = 0; i < n; ++i) {

@@ -7,6 +7,13 @@
 namespace grainlab {
 
 namespace {
+// A bin coordinate is clamped before its conversion; NaN (a model blowing up, reported by the
+// health check at the next series row) is taken for 0, as std::clamp would pass it on.
+double not_nan(double v) { return std::isnan(v) ? 0.0 : v; }
+}  // namespace
+
+
+namespace {
 // Spreads the low 10 bits of v to every third bit (Morton encoding; "Bit Twiddling Hacks",
 // S. E. Anderson).
 std::uint32_t spread_bits(std::uint32_t v) {
@@ -26,14 +33,14 @@ std::vector<std::uint32_t> morton_order(const std::vector<Vec3>& position, const
   double edge[3];
   for (int k = 0; k < 3; ++k) {
     const double extent = std::max(hi[k] - lo[k], 0.0);
-    bins[k] = static_cast<std::uint32_t>(std::clamp(std::ceil(extent / bin_size), 1.0, 1024.0));
+    bins[k] = static_cast<std::uint32_t>(std::clamp(not_nan(std::ceil(extent / bin_size)), 1.0, 1024.0));
     edge[k] = extent > 0 ? extent / bins[k] : 1.0;
   }
   std::vector<std::uint32_t> key(n);
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t c[3];
     for (int k = 0; k < 3; ++k)
-      c[k] = static_cast<std::uint32_t>(std::clamp((position[i][k] - lo[k]) / edge[k], 0.0, double(bins[k] - 1)));
+      c[k] = static_cast<std::uint32_t>(std::clamp(not_nan((position[i][k] - lo[k]) / edge[k]), 0.0, double(bins[k] - 1)));
     key[i] = spread_bits(c[0]) | (spread_bits(c[1]) << 1) | (spread_bits(c[2]) << 2);
   }
   std::vector<std::uint32_t> order(n);
