@@ -50,15 +50,16 @@ fs::path installed_share(fs::path* looked = nullptr) {
 }  // namespace
 
 std::string shared_files_directory() {
-  if (const fs::path share = installed_share(); !share.empty()) return share.string();
 #if defined(GRAINLAB_SOURCE_DIR) && defined(GRAINLAB_BUILD_DIR)
-  // Code of the build tree (not an installed copy): the source tree it was built from.
+  // Code of the build tree (not an installed copy): the source tree it was built from, first,
+  // so that a build under a prefix that holds an installed grainlab uses its own scripts.
   const std::string build = GRAINLAB_BUILD_DIR;
   std::error_code ec;
   for (const fs::path& file : own_files())
     if (file.string().rfind(build + "/", 0) == 0 && fs::is_directory(GRAINLAB_SOURCE_DIR "/scripts", ec))
       return GRAINLAB_SOURCE_DIR;
 #endif
+  if (const fs::path share = installed_share(); !share.empty()) return share.string();
   return "";
 }
 
