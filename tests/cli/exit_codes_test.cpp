@@ -20,12 +20,9 @@ namespace {
 
 std::string folder() { return temp_folder("grainlab-exit-code-tests"); }
 
-// `grainlab ARGS`, killed after 60 s (a refusal takes far less); the exit code and the output.
+// `grainlab ARGS`, killed after 60 s (far above what it takes); the exit code and the output.
 int run_grainlab(const std::string& args, std::string& log_text) {
-  const std::string log = folder() + "/last-" + std::to_string(::getpid()) + ".log";
-  const int code = shell("timeout -s KILL 60 " + kGrainlab + " " + args + " > " + log + " 2>&1");
-  log_text = read_file(log);
-  return code;
+  return run_grainlab_logged(folder(), args, log_text, 60);
 }
 
 void expect_refused(const std::string& args, const std::vector<std::string>& parts) {

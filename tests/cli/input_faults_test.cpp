@@ -26,12 +26,9 @@ namespace {
 
 std::string folder() { return temp_folder("grainlab-input-fault-tests"); }
 
-// `grainlab ARGS`, killed after 30 s (a refusal takes far less); the exit code and the output.
+// `grainlab ARGS`, killed after 30 s (far above what it takes); the exit code and the output.
 int run_grainlab(const std::string& args, std::string& log) {
-  const std::string file = folder() + "/last-" + std::to_string(::getpid()) + ".log";
-  const int code = shell("timeout -s KILL 30 " + kGrainlab + " " + args + " > " + file + " 2>&1");
-  log = read_file(file);
-  return code;
+  return run_grainlab_logged(folder(), args, log, 30);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 
 #include "support/files.hpp"
 #include "support/process.hpp"
+#include "support/tiny_runs.hpp"
 
 namespace fs = std::filesystem;
 using namespace grainlab::test;
@@ -51,12 +52,9 @@ bool held(const std::string& run) {
   return busy;
 }
 
-// `grainlab ARGS` to its end (killed after 300 s): the exit code; the output into `log`.
+// `grainlab ARGS`, killed after 300 s (far above what it takes); the exit code and the output.
 int run_grainlab(const std::string& args, std::string& log) {
-  const std::string file = folder() + "/last-" + std::to_string(::getpid()) + ".log";
-  const int code = shell("timeout -s KILL 300 " + kBinary + " " + args + " > " + file + " 2>&1");
-  log = read_file(file);
-  return code;
+  return run_grainlab_logged(folder(), args, log, 300);
 }
 
 std::string fresh(const std::string& name) {

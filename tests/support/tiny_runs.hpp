@@ -33,6 +33,18 @@ inline const std::string& tiny_consolidated_state() {
   return prepared.state;
 }
 
+// `grainlab ARGS` through the shell, its output into a log in `folder`, killed after
+// `limit_seconds` (a guard far above what the command takes): the exit code, and the output in
+// `log_text`.
+inline int run_grainlab_logged(const std::string& folder, const std::string& args, std::string& log_text,
+                               int limit_seconds) {
+  const std::string log = folder + "/last-" + std::to_string(::getpid()) + ".log";
+  const int code = shell("timeout -s KILL " + std::to_string(limit_seconds) + " " + kGrainlab + " " + args + " > " + log +
+                         " 2>&1");
+  log_text = read_file(log);
+  return code;
+}
+
 // A protocol from the tiny specimen's state: one drained stage of `steps` steps, then `extra`.
 inline std::string tiny_protocol(int steps = 600, const std::string& extra = "") {
   return "[start]\nstate = \"" + tiny_consolidated_state() + "\"\n" +
