@@ -136,7 +136,7 @@ add_library(grainlab_lab
   src/lab/triaxial/preparation_checkpoint.cpp
   src/lab/triaxial/compaction_trial_cache.cpp
   src/lab/specimen_plan.cpp
-  src/lab/run/triaxial_test.cpp
+  src/lab/run/protocol_run.cpp
   src/lab/periodic/cell_stress.cpp
   src/lab/periodic/cell_drive.cpp
   src/lab/periodic/cell_measures.cpp
@@ -160,7 +160,7 @@ add_library(grainlab_study
 )
 target_link_libraries(grainlab_study PUBLIC grainlab_lab)
 
-add_library(grainlab_bench src/bench/standard_workload.cpp src/bench/core_to_core.cpp)
+add_library(grainlab_bench src/bench/standard_workload.cpp src/bench/core_to_core.cpp src/bench/bench_command.cpp)
 target_link_libraries(grainlab_bench PUBLIC grainlab_io)
 
 # The Python module (src/python, docs/python.md): built when pybind11 is found, for Debian's

@@ -9,8 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "bench/core_to_core.hpp"
-#include "bench/standard_workload.hpp"
+#include "bench/bench_command.hpp"
 #include "io/child_process.hpp"
 #include "io/figures.hpp"
 #include "io/installed_files.hpp"
@@ -19,7 +18,7 @@
 #include "io/toml_reader.hpp"
 #include "lab/run/input_check.hpp"
 #include "lab/protocol.hpp"
-#include "lab/run/triaxial_test.hpp"
+#include "lab/run/protocol_run.hpp"
 #include "study/slurm_submit.hpp"
 #include "study/study_directory.hpp"
 #include "study/study_job.hpp"
@@ -41,60 +40,6 @@ int run_protocol(const std::string& file, const std::string& out_dir, bool overw
   const int code = test.run();
   fmt::print("done: outputs in {}\n", out_dir);
   return code;
-}
-
-struct BenchOptions {
-  std::string packing = "bench/packing-33480.txt";
-  std::uint64_t steps = 5000;
-  std::uint64_t warmup = 1000;
-  int threads = 0;
-  double skin = WorkloadSettings{}.skin;
-  int replicate = 1;  // copies of the periodic packing along each axis
-  std::string simd;   // a SIMD level to force (util/simd_level.hpp); empty: GRAINLAB_SIMD's or the best
-};
-
-// The standard performance workload (bench/README.md): warmup steps, then timed steps.
-int bench(const BenchOptions& o) {
-  if (!o.simd.empty()) {
-    try {
-      set_simd_level(std::string_view(o.simd));
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(std::string("--simd ") + e.what());
-    }
-  }
-  // The default packing from the current directory (a checkout), else the installed copy.
-  const SpherePacking packing = replicate_periodic(read_packing(shipped_file(o.packing)), o.replicate);
-  if (packing.size() == 0) throw ConfigError(fmt::format("{}: the packing holds no particles", o.packing));
-  WorkloadSettings ws;
-  ws.threads = o.threads;
-  ws.skin = o.skin;
-  const auto setup_start = std::chrono::steady_clock::now();
-  Simulation sim = make_standard_workload(packing, ws);
-  const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
-  fmt::print("grainlab {} bench: {}{} ({} particles), setup {:.3f} s; {} warmup + {} timed steps, dt {:.3g} s, skin {:.3g} m\n",
-             GRAINLAB_VERSION, o.packing, o.replicate > 1 ? fmt::format(" x {}^3", o.replicate) : "",
-             sim.particles.size(), setup, o.warmup, o.steps, sim.settings.time_step,
-             sim.settings.skin);
-  std::fflush(stdout);
-  const BenchmarkResult r = run_benchmark(sim, o.warmup, o.steps);
-  fmt::print("particles:                 {}\n", r.particles);
-  fmt::print("contacts_per_particle:     {:.3f}\n", r.contacts_per_particle);
-  fmt::print("listed_pairs_per_particle: {:.3f}\n", double(r.listed_pairs) / double(r.particles));
-  fmt::print("steps:                     {}\n", r.steps);
-  fmt::print("threads:                   {}\n", r.threads);
-  fmt::print("simd_level:                {} (this CPU runs: {})\n", simd_level_name(simd_level()), supported_simd_level_names());
-  fmt::print("neighbor_rebuilds:         {}\n", r.rebuilds);
-  fmt::print("spatial_sorts:             {}\n", r.sorts);
-  fmt::print("cross_block_pairs:         {:.3f}\n", r.listed_pairs ? double(r.cross_pairs) / double(r.listed_pairs) : 0.0);
-  fmt::print("wall_time_s:               {:.4f}\n", r.wall_seconds);
-  fmt::print("us_per_particle_step:      {:.5f}\n", r.microseconds_per_particle_step());
-  fmt::print("particle_steps_per_s:      {:.4g}\n", r.particle_steps_per_second());
-  // The machine's price of data that crosses between threads (bench/core_to_core.hpp).
-  if (const CoreToCoreLatency c = measure_core_to_core_latency(); c.measured)
-    fmt::print("core_to_core_one_way_ns:   {:.1f}\n", c.one_way_ns);
-  else
-    fmt::print("core_to_core_one_way_ns:   not measured (one processor, or two threads could not run at once)\n");
-  return 0;
 }
 
 }  // namespace
@@ -235,7 +180,7 @@ int main(int argc, char** argv) {
       fmt::print("{}", check_input(file));
       return 0;
     }
-    if (bench_cmd->parsed()) return bench(bench_options);
+    if (bench_cmd->parsed()) return run_bench(bench_options);
     if (study_cmd->parsed()) {
       if (study_particles > 0) study_options.study.particles = study_particles;
       if (study_status) return print_study_status(study_file);

@@ -12,7 +12,7 @@
 #include "lab/protocol.hpp"
 #include "io/figures.hpp"
 #include "lab/run/input_check.hpp"
-#include "lab/run/triaxial_test.hpp"
+#include "lab/run/protocol_run.hpp"
 #include "python/bindings.hpp"
 #include "util/interrupt.hpp"
 

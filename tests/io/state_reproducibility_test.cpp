@@ -19,7 +19,7 @@
 #include "io/state_file.hpp"
 #include "lab/checkpoint.hpp"
 #include "lab/protocol.hpp"
-#include "lab/run/triaxial_test.hpp"
+#include "lab/run/protocol_run.hpp"
 #include "support/files.hpp"
 #include "support/models.hpp"
 #include "support/tiny_specimen.hpp"

@@ -30,7 +30,7 @@
 #include "lab/stage_runner.hpp"
 #include "io/toml_reader.hpp"
 #include "lab/protocol.hpp"
-#include "lab/run/triaxial_test.hpp"
+#include "lab/run/protocol_run.hpp"
 #include "support/files.hpp"
 #include "util/interrupt.hpp"
 

@@ -10,7 +10,7 @@
 #include "io/state_file.hpp"
 #include "io/toml_reader.hpp"
 #include "lab/protocol.hpp"
-#include "lab/run/triaxial_test.hpp"
+#include "lab/run/protocol_run.hpp"
 #include "support/files.hpp"
 #include "support/tiny_runs.hpp"
 

@@ -12,7 +12,7 @@
 #include "io/toml_reader.hpp"
 #include "lab/triaxial/preparation.hpp"
 #include "lab/protocol.hpp"
-#include "lab/run/triaxial_test.hpp"
+#include "lab/run/protocol_run.hpp"
 #include "measure/anisotropy.hpp"
 #include "measure/second_order_work.hpp"
 #include "support/files.hpp"

@@ -10,7 +10,7 @@
 #include "lab/periodic/cell_preparation.hpp"
 #include "lab/triaxial/preparation.hpp"
 #include "lab/protocol.hpp"
-#include "lab/run/triaxial_test.hpp"
+#include "lab/run/protocol_run.hpp"
 
 namespace grainlab {
 

@@ -1,4 +1,4 @@
-#include "lab/run/triaxial_test.hpp"
+#include "lab/run/protocol_run.hpp"
 
 #include "lab/run/input_check.hpp"
 
