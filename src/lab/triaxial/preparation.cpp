@@ -46,7 +46,7 @@ nlohmann::json SpecimenPreparation::run() {
   // 1. Particle sizes from the grading curve, and the specimen they make.
   const SpecimenPlan plan = plan_specimen(spec_, random);
   const std::vector<double>& diameters = plan.diameters;
-  const double d_max = plan.d_max, d_min = plan.d_min, diameter = plan.diameter, ratio = plan.diameter_ratio;
+  const double d_max = plan.d_max, d_min = plan.d_min, ratio = plan.diameter_ratio;
   lab.mean_diameter = plan.d_mean;
   lab.max_diameter = d_max;
   refuse_small_diameter_ratio(spec_, plan);
