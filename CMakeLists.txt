@@ -122,6 +122,7 @@ target_link_libraries(grainlab_io PUBLIC grainlab_engine tomlplusplus::tomlplusp
 add_library(grainlab_lab
   src/lab/psd.cpp
   src/lab/stage_laws.cpp
+  src/lab/cyclic_law.cpp
   src/lab/stop_conditions.cpp
   src/lab/checkpoint.cpp
   src/lab/stage_runner.cpp

@@ -29,7 +29,8 @@ namespace {
 
 // Files a protocol or a scene run writes at the top of its directory.
 const std::vector<std::string> kRunFiles = {"manifest.json", "protocol.toml", "series.csv",   "summary.json",
-                                            "consolidated.state", "particles.csv", "contacts.csv", "walls.csv"};
+                                            "consolidated.state", "particles.csv", "contacts.csv", "walls.csv",
+                                            "cycles.csv"};
 // What marks a directory as holding a run.
 const std::vector<std::string> kMarkers = {"manifest.json", "protocol.toml", "series.csv", "summary.json",
                                            "consolidated.state", "checkpoints"};

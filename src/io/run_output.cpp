@@ -147,13 +147,15 @@ nlohmann::json manifest_base(const std::string& input_file, const Simulation& si
   return m;
 }
 
-void write_json(const std::string& path, const nlohmann::json& value) {
+void write_json(const std::string& path, const nlohmann::json& value) { write_text_file(path, value.dump(2) + "\n"); }
+
+void write_text_file(const std::string& path, const std::string& text) {
   // Atomically (a temporary file renamed over the old one): a run stopped while writing never
   // leaves half a manifest, which resume reads.
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);
-    out << value.dump(2) << "\n";
+    out << text;
     out.flush();
     if (!out) throw std::runtime_error(fmt::format("cannot write {}", tmp));
   }

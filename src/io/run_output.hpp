@@ -34,6 +34,8 @@ class CsvWriter {
 nlohmann::json manifest_base(const std::string& input_file, const Simulation& sim);
 // Writes pretty JSON; throws std::runtime_error naming the path on failure.
 void write_json(const std::string& path, const nlohmann::json& value);
+// Writes `text` to `path` atomically (a temporary file renamed over the old one).
+void write_text_file(const std::string& path, const std::string& text);
 
 class SceneOutput {
  public:

@@ -24,6 +24,55 @@ StatePoint read_point(BinaryReader& r) {
   return p;
 }
 
+void write_reading(BinaryWriter& w, const BoundaryReading& r) {
+  w.pod(r.axial_stress); w.pod(r.lateral_stress); w.pod(r.stage_axial_strain); w.pod(r.stage_volumetric_strain);
+  w.pod(r.stage_time); w.pod(r.time); w.pod(r.step);
+}
+
+BoundaryReading read_reading(BinaryReader& r) {
+  BoundaryReading b;
+  b.axial_stress = r.pod<double>(); b.lateral_stress = r.pod<double>(); b.stage_axial_strain = r.pod<double>();
+  b.stage_volumetric_strain = r.pod<double>(); b.stage_time = r.pod<double>(); b.time = r.pod<double>();
+  b.step = r.pod<std::uint64_t>();
+  return b;
+}
+
+void write_cycle(BinaryWriter& w, const CycleRecord& c) {
+  w.pod(c.cycle); w.pod<std::uint8_t>(c.complete); w.pod(c.start_step); w.pod(c.end_step); w.pod(c.end_time);
+  w.pod(c.q_max); w.pod(c.q_min); w.pod(c.strain_max); w.pod(c.strain_min); w.pod(c.loop_area);
+  w.pod(c.mean_stress_end); w.pod(c.volumetric_strain_end);
+}
+
+CycleRecord read_cycle(BinaryReader& r) {
+  CycleRecord c;
+  c.cycle = r.pod<std::uint64_t>(); c.complete = r.pod<std::uint8_t>() != 0; c.start_step = r.pod<std::uint64_t>();
+  c.end_step = r.pod<std::uint64_t>();
+  c.end_time = r.pod<double>(); c.q_max = r.pod<double>(); c.q_min = r.pod<double>();
+  c.strain_max = r.pod<double>(); c.strain_min = r.pod<double>(); c.loop_area = r.pod<double>();
+  c.mean_stress_end = r.pod<double>(); c.volumetric_strain_end = r.pod<double>();
+  return c;
+}
+
+void write_cycle_state(BinaryWriter& w, const CycleState& c) {
+  w.pod<std::int32_t>(c.direction); w.pod(c.reversals); w.pod(c.reversals_at_cycle_start);
+  w.pod<std::uint8_t>(c.started);
+  write_reading(w, c.last);
+  write_cycle(w, c.current);
+  w.pod<std::uint64_t>(c.done.size());
+  for (const CycleRecord& d : c.done) write_cycle(w, d);
+}
+
+CycleState read_cycle_state(BinaryReader& r) {
+  CycleState c;
+  c.direction = r.pod<std::int32_t>(); c.reversals = r.pod<std::uint64_t>();
+  c.reversals_at_cycle_start = r.pod<std::uint64_t>(); c.started = r.pod<std::uint8_t>() != 0;
+  c.last = read_reading(r);
+  c.current = read_cycle(r);
+  const auto n = r.pod<std::uint64_t>();
+  for (std::uint64_t k = 0; k < n; ++k) c.done.push_back(read_cycle(r));
+  return c;
+}
+
 }  // namespace
 
 void write_stage_state(BinaryWriter& w, const StageState& s) {
@@ -34,6 +83,7 @@ void write_stage_state(BinaryWriter& w, const StageState& s) {
   w.pod<std::int32_t>(s.calm_checks); w.pod<std::int32_t>(s.negative_windows);
   w.pod<std::uint8_t>(s.warned_inertia);
   for (const StatePoint* p : {&s.start, &s.first_negative, &s.sustained, &s.run_start}) write_point(w, *p);
+  write_cycle_state(w, s.cycle);
 }
 
 StageState read_stage_state(BinaryReader& r) {
@@ -46,6 +96,7 @@ StageState read_stage_state(BinaryReader& r) {
   s.calm_checks = r.pod<std::int32_t>(); s.negative_windows = r.pod<std::int32_t>();
   s.warned_inertia = r.pod<std::uint8_t>() != 0;
   for (StatePoint* p : {&s.start, &s.first_negative, &s.sustained, &s.run_start}) *p = read_point(r);
+  s.cycle = read_cycle_state(r);
   return s;
 }
 

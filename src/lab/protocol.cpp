@@ -34,27 +34,69 @@ double stress_kpa(TableReader& t, const std::string& key, double max_stress) {
   return v * kPa;
 }
 
+// The keys of a cyclic stage (docs/protocol-reference.md "Cyclic stages"): its control, its
+// drainage and the limits the loading is reversed at.
+void read_cyclic_keys(TableReader& t, StageSpec& s, double max_stress) {
+  CyclicSpec& c = s.cyclic;
+  c.control = t.choice("control", {"stress", "strain"}, "") == "stress" ? CyclicControl::stress : CyclicControl::strain;
+  c.drainage = t.choice("drainage", {"undrained", "drained"}, "") == "undrained" ? Drainage::undrained : Drainage::drained;
+  // A deviator stress of either sign (negative: axial extension), below the grain's shear modulus.
+  auto deviator_kpa = [&](const std::string& key) {
+    const double v = t.number(key);
+    if (!(std::abs(v) * kPa < max_stress))
+      t.fail(key, fmt::format("{} kPa is out of range: |q| must be below the grain's shear modulus ({} kPa)", v,
+                              max_stress / kPa));
+    return v * kPa;
+  };
+  if (c.control == CyclicControl::strain) {
+    c.axial_strain_amplitude = t.number("axial_strain_amplitude");
+    t.require_range("axial_strain_amplitude", c.axial_strain_amplitude, 0.0, 0.5, true, true);
+    return;
+  }
+  const bool limits = t.has("q_max_kPa") || t.has("q_min_kPa");
+  if (limits && (t.has("q_amplitude_kPa") || t.has("q_mean_kPa")))
+    t.fail(t.has("q_amplitude_kPa") ? "q_amplitude_kPa" : "q_mean_kPa",
+           "give either q_max_kPa and q_min_kPa, or q_amplitude_kPa (and q_mean_kPa), not both");
+  if (limits) {
+    c.q_max = deviator_kpa("q_max_kPa");
+    c.q_min = deviator_kpa("q_min_kPa");
+  } else {
+    const double amplitude = deviator_kpa("q_amplitude_kPa");
+    if (!(amplitude > 0)) t.fail("q_amplitude_kPa", fmt::format("must be > 0 kPa (got {})", amplitude / kPa));
+    const double mean = t.has("q_mean_kPa") ? deviator_kpa("q_mean_kPa") : 0.0;
+    c.q_max = mean + amplitude, c.q_min = mean - amplitude;
+  }
+  if (!(c.q_max > c.q_min))
+    t.fail(t.has("q_max_kPa") ? "q_max_kPa" : "q_amplitude_kPa",
+           fmt::format("q_max ({} kPa) must be above q_min ({} kPa)", c.q_max / kPa, c.q_min / kPa));
+}
+
 StageSpec read_stage(TableReader& t, std::size_t index, double max_stress) {
   auto positive_kpa = [&](TableReader& table, const std::string& key) { return stress_kpa(table, key, max_stress); };
   StageSpec s;
-  const std::string type = t.choice("type", {"isotropic", "drained", "csd", "undrained", "constant_p"}, "");
+  const std::string type = t.choice("type", {"isotropic", "drained", "csd", "undrained", "constant_p", "cyclic"}, "");
   s.type = type == "isotropic" ? StageType::isotropic
            : type == "drained" ? StageType::drained
            : type == "csd"     ? StageType::csd
            : type == "undrained" ? StageType::undrained
+           : type == "cyclic"    ? StageType::cyclic
                                  : StageType::constant_p;
   s.name = t.label("name", fmt::format("{}{}", type, index));
   s.save_state = t.string("save_state", "");
   if (t.has("save_state"))
     if (const std::string why = save_state_name_problem(s.save_state); !why.empty()) t.fail("save_state", why);
-  const bool strain_driven = s.type == StageType::drained || s.type == StageType::undrained || s.type == StageType::constant_p;
+  const bool strain_driven = s.type == StageType::drained || s.type == StageType::undrained ||
+                             s.type == StageType::constant_p || s.type == StageType::cyclic;
   if (strain_driven) {
     s.axial_strain_rate = t.number("axial_strain_rate");
     if (!(s.axial_strain_rate > 0)) t.fail("axial_strain_rate", fmt::format("must be > 0 1/s (compression) (got {})", s.axial_strain_rate));
   }
+  if (s.type == StageType::cyclic) read_cyclic_keys(t, s, max_stress);
   if (s.type == StageType::isotropic) s.mean_stress = positive_kpa(t, "p_kPa");
   if (s.type == StageType::constant_p && t.has("p_kPa")) s.mean_stress = positive_kpa(t, "p_kPa");
-  if (s.type == StageType::drained && t.has("confining_kPa")) s.confining_stress = positive_kpa(t, "confining_kPa");
+  if ((s.type == StageType::drained || (s.type == StageType::cyclic && s.cyclic.drainage == Drainage::drained)) &&
+      t.has("confining_kPa"))
+    s.confining_stress = positive_kpa(t, "confining_kPa");
   if (s.type == StageType::csd) {
     const std::string mode = t.choice("csd_mode", {"radial_strain", "mean_stress_ramp"}, "radial_strain");
     s.csd_mode = mode == "radial_strain" ? CsdMode::radial_strain : CsdMode::mean_stress_ramp;
@@ -91,6 +133,19 @@ StageSpec read_stage(TableReader& t, std::size_t index, double max_stress) {
     if (n <= 0) stop->fail("max_steps", "must be > 0");
     c.max_steps = static_cast<std::uint64_t>(n);
   }
+  if (stop->has("cycles")) {
+    const auto n = stop->integer("cycles");
+    if (n <= 0) stop->fail("cycles", "must be > 0");
+    c.cycles = static_cast<std::uint64_t>(n);
+  }
+  if (stop->has("p_below_fraction")) {
+    c.mean_stress_below_fraction = stop->number("p_below_fraction");
+    stop->require_range("p_below_fraction", *c.mean_stress_below_fraction, 0.0, 1.0, true, true);
+  }
+  if (stop->has("double_amplitude_axial_strain")) {
+    c.double_amplitude_strain = stop->number("double_amplitude_axial_strain");
+    stop->require_range("double_amplitude_axial_strain", *c.double_amplitude_strain, 0.0, 1.0, true, true);
+  }
   c.equilibrium = stop->boolean("equilibrium", false);
   c.instability = stop->boolean("instability", false);
   // Conditions that cannot be met by this kind of stage.
@@ -105,8 +160,20 @@ StageSpec read_stage(TableReader& t, std::size_t index, double max_stress) {
   if (c.instability && s.type == StageType::isotropic) impossible("instability", "isotropic loading is stable");
   if (c.mean_stress_below && s.type == StageType::drained) impossible("p_kPa_below", "drained compression raises p'");
   if (c.mean_stress_below && s.type == StageType::constant_p) impossible("p_kPa_below", "p' is held constant");
+  const bool cyclic = s.type == StageType::cyclic;
+  if (c.q_at_least && cyclic) impossible("q_kPa", "q cycles between its limits (use cycles or a liquefaction criterion)");
+  if (c.instability && cyclic)
+    impossible("instability", "W2^P changes sign at every load reversal (use cycles or a liquefaction criterion)");
+  for (const char* key : {"cycles", "p_below_fraction", "double_amplitude_axial_strain"})
+    if (stop->has(key) && !cyclic) impossible(key, "only a cyclic stage has cycles");
+  if (c.mean_stress_below_fraction && cyclic && s.cyclic.drainage == Drainage::drained)
+    impossible("p_below_fraction", "drained cycles hold sigma_3 (liquefaction by p' is an undrained criterion; use "
+                                   "double_amplitude_axial_strain)");
+  if (c.double_amplitude_strain && cyclic && s.cyclic.control == CyclicControl::strain)
+    impossible("double_amplitude_axial_strain", "a strain-controlled cycle imposes its double amplitude (2 x "
+                                                "axial_strain_amplitude)");
   if (!c.q_at_least && !c.q_below_fraction && !c.axial_strain && !c.mean_stress_below && !c.time && !c.max_steps &&
-      !c.equilibrium && !c.instability)
+      !c.equilibrium && !c.instability && !c.cycles && !c.mean_stress_below_fraction && !c.double_amplitude_strain)
     t.fail("stop", "no stop condition given: the stage would never end");
   stop->reject_unknown_keys();
   t.reject_unknown_keys();

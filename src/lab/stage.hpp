@@ -10,8 +10,13 @@
 
 namespace grainlab {
 
-enum class StageType { isotropic, drained, csd, undrained, constant_p };
+enum class StageType { isotropic, drained, csd, undrained, constant_p, cyclic };
 enum class CsdMode { radial_strain, mean_stress_ramp };
+// Cyclic loading (lab/cyclic_law.hpp): the axial strain rate is reversed at a deviator stress
+// (stress-controlled, q between q_min and q_max) or at an axial strain (strain-controlled, the
+// stage axial strain between -amplitude and +amplitude).
+enum class CyclicControl { stress, strain };
+enum class Drainage { drained, undrained };
 
 const char* stage_type_name(StageType t);
 
@@ -24,6 +29,18 @@ struct StopConditions {
   std::optional<std::uint64_t> max_steps;
   bool equilibrium = false;                 // stresses on target and unbalanced force small
   bool instability = false;                 // sustained negative W2^P (docs/physics.md §6.2)
+  // Cyclic stages (lab/cyclic_law.hpp):
+  std::optional<std::uint64_t> cycles;                // this many full cycles done
+  std::optional<double> mean_stress_below_fraction;   // liquefaction: p' < fraction * p' at the stage start
+  std::optional<double> double_amplitude_strain;      // liquefaction: eps_a,max - eps_a,min in a cycle reaches it
+};
+
+// What a cyclic stage reverses at, and how its lateral boundary is drained.
+struct CyclicSpec {
+  CyclicControl control = CyclicControl::stress;
+  Drainage drainage = Drainage::undrained;
+  double q_max = 0.0, q_min = 0.0;          // Pa, stress control (q_min < 0: extension)
+  double axial_strain_amplitude = 0.0;      // strain control: single amplitude about the stage start
 };
 
 struct StageSpec {
@@ -36,6 +53,7 @@ struct StageSpec {
   double radial_expansion_rate = 0.0;       // 1/s, CSD radial_strain: dR/R per second outward
   double mean_stress_rate = 0.0;            // Pa/s, CSD mean_stress_ramp: dp'/dt magnitude
   std::optional<double> held_q;             // Pa, CSD (default: q at stage start)
+  CyclicSpec cyclic;                        // cyclic stages: axial_strain_rate is the loading speed
   StopConditions stop;
   std::string save_state;                   // file name in the run directory ("" = none)
 };

@@ -11,6 +11,7 @@ const char* stage_type_name(StageType t) {
     case StageType::csd: return "csd";
     case StageType::undrained: return "undrained";
     case StageType::constant_p: return "constant_p";
+    case StageType::cyclic: return "cyclic";
   }
   return "?";
 }
@@ -24,8 +25,9 @@ StageReferences stage_references(const StageSpec& stage, double axial_stress, do
   return r;
 }
 
-AxisymmetricDrive stage_drive(const StageSpec& stage, const StageReferences& ref, double axial_stress,
-                              double lateral_stress, double stage_time) {
+AxisymmetricDrive stage_drive(const StageSpec& stage, const StageReferences& ref, CycleState& cycle,
+                              const BoundaryReading& now) {
+  const double axial_stress = now.axial_stress, lateral_stress = now.lateral_stress, stage_time = now.stage_time;
   AxisymmetricDrive d;
   switch (stage.type) {
     case StageType::isotropic:
@@ -59,13 +61,25 @@ AxisymmetricDrive stage_drive(const StageSpec& stage, const StageReferences& ref
         d.axial = {DriveMode::stress, std::max(p_target + 2 * ref.held_q / 3, 0.0), 0.0};
       }
       break;
+    case StageType::cyclic:
+      // The axial strain rate, reversed at the cycle's limits (lab/cyclic_law.hpp); the lateral
+      // boundary at the confining stress (drained) or at constant volume (undrained).
+      advance_cycle(stage, cycle, now);
+      d.axial = {DriveMode::strain_rate, 0.0, cycle.direction * stage.axial_strain_rate};
+      d.lateral = stage.cyclic.drainage == Drainage::drained ? DirectionDrive{DriveMode::stress, ref.confining_stress, 0.0}
+                                                             : DirectionDrive{DriveMode::constant_volume, 0.0, 0.0};
+      break;
   }
   return d;
 }
 
-bool stage_law_exhausted(const StageSpec& stage, const StageReferences& ref, double stage_time) {
-  return stage.type == StageType::csd && stage.csd_mode == CsdMode::mean_stress_ramp &&
-         ref.mean_stress - stage.mean_stress_rate * stage_time - ref.held_q / 3 <= 0;
+std::string stage_law_stop(const StageSpec& stage, const StageReferences& ref, const CycleState& cycle,
+                           double stage_time) {
+  if (stage.type == StageType::cyclic) return cyclic_stop_reason(stage, cycle);
+  if (stage.type == StageType::csd && stage.csd_mode == CsdMode::mean_stress_ramp &&
+      ref.mean_stress - stage.mean_stress_rate * stage_time - ref.held_q / 3 <= 0)
+    return "confining stress target reached zero";
+  return "";
 }
 
 }  // namespace grainlab

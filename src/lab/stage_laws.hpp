@@ -1,8 +1,12 @@
 #pragma once
 // Stage laws: what each stage type asks of an axisymmetric boundary (an axial direction and
 // a lateral one, as in the triaxial cell) at a moment of the stage, given the boundary
-// stresses measured now. Plain functions over plain data: tested without a specimen.
+// measured now (lab/boundary_reading.hpp). Plain functions over plain data: tested without a specimen.
 // The paper's protocol and its CSD path are in docs/physics.md §4.3.
+#include <string>
+
+#include "lab/boundary_reading.hpp"
+#include "lab/cyclic_law.hpp"
 #include "lab/stage.hpp"
 
 namespace grainlab {
@@ -30,12 +34,14 @@ struct StageReferences {
 // The references of a stage that starts with boundary stresses (axial, lateral), Pa.
 StageReferences stage_references(const StageSpec& stage, double axial_stress, double lateral_stress);
 
-// Targets for the next step at `stage_time` s into the stage.
-AxisymmetricDrive stage_drive(const StageSpec& stage, const StageReferences& references, double axial_stress,
-                              double lateral_stress, double stage_time);
+// Targets for the next step, from the boundary now (`now`). The law's own state, `cycle`, is
+// advanced by the cyclic stage (lab/cyclic_law.hpp) and untouched by every other.
+AxisymmetricDrive stage_drive(const StageSpec& stage, const StageReferences& references, CycleState& cycle,
+                              const BoundaryReading& now);
 
-// True when the law has nothing left to ask (the CSD ramp has brought the confining target to
-// zero): the stage must stop.
-bool stage_law_exhausted(const StageSpec& stage, const StageReferences& references, double stage_time);
+// The stop the law itself decides, or "": the CSD ramp has brought the confining target to zero;
+// a cyclic stage has done its cycles or liquefied (cyclic_stop_reason).
+std::string stage_law_stop(const StageSpec& stage, const StageReferences& references, const CycleState& cycle,
+                           double stage_time);
 
 }  // namespace grainlab

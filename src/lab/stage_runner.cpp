@@ -90,6 +90,18 @@ StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, co
   // checkpoint_minutes. Checkpoints only read the model: the results do not depend on them.
   const std::uint64_t first_checkpoint_at = std::max<std::uint64_t>(1, settings_.checkpoint_every / 10);
   int checkpoints_in_stage = 0;
+  // A cyclic stage's rows: its closed cycles, and at its end the cycle it stopped in.
+  const bool cyclic = stage.type == StageType::cyclic;
+  const bool undrained = stage.cyclic.drainage == Drainage::undrained;
+  const auto cycle_rows = [&](const StageState& s, bool with_partial) {
+    std::vector<nlohmann::json> rows;
+    for (const CycleRecord& c : s.cycle.done)
+      rows.push_back(cycle_json(stage.name, c, s.references.mean_stress, undrained));
+    if (with_partial && s.cycle.started && s.cycle.last.step > s.cycle.current.start_step)
+      rows.push_back(cycle_json(stage.name, partial_cycle(s.cycle), s.references.mean_stress, undrained));
+    return rows;
+  };
+  std::size_t cycles_written = state.cycle.done.size();
   for (;;) {
     // Checkpoints (recorded stages only, not preparation): periodic, or on SIGINT/SIGTERM.
     const int signal = interrupt_signal().load();
@@ -129,6 +141,10 @@ StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, co
           recording ? "; the last good checkpoint is in " + dir_ + "/checkpoints" : ""));
     }
     ++steps_this_session;
+    if (recording && state.cycle.done.size() != cycles_written) {  // a cycle closed in this step
+      cycles_written = state.cycle.done.size();
+      write_cycles(cycle_rows(state, false));
+    }
 
     if (sim.step % settings_.output_every == 0) {
       check_health();
@@ -164,6 +180,10 @@ StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, co
   result.simulated_seconds = sim.time - state.start_time;
   result.wall_seconds = seconds_since(start);
   result.end = wing_.stage_end_summary();
+  if (cyclic) {
+    result.cycles = cycle_rows(state, true);
+    if (recording) write_cycles(result.cycles);
+  }
   if (series_) series_->flush();
   return result;
 }
@@ -192,7 +212,9 @@ void StageRunner::write_row(const StageSpec* stage, std::size_t index, StageStat
     if (!quiet) fmt::print(stderr, "warning: {}\n", w);
     state->warned_inertia = true;
   }
-  if (window.steps > 0) track_instability(*state, window.work.particle_scale, record.point);
+  // A cyclic stage's W2^P changes sign at every reversal: no onset is sought there.
+  if (window.steps > 0 && stage->type != StageType::cyclic)
+    track_instability(*state, window.work.particle_scale, record.point);
 }
 
 void StageRunner::print_progress(const StageSpec& stage, const StageState& state, const StageSample& s,
@@ -254,7 +276,7 @@ nlohmann::json StageRunner::stage_json(const StageResult& r) const {
   };
   nlohmann::json j{{"name", r.name},
                    {"start", onset(r.start)},
-                   {"instability", r.type == "isotropic" ? nlohmann::json()
+                   {"instability", r.type == "isotropic" || r.type == "cyclic" ? nlohmann::json()
                                                           : nlohmann::json{{"first_negative", onset(r.first_negative)},
                                                                            {"sustained", onset(r.sustained)}}},
                    {"type", r.type},
@@ -264,7 +286,26 @@ nlohmann::json StageRunner::stage_json(const StageResult& r) const {
                    {"wall_seconds", r.wall_seconds},
                    {"end", r.end}};
   if (r.type == "csd") j["held_q_kPa"] = r.held_q / kPa;
+  if (r.type == "cyclic") {
+    // N_L: the number of the cycle in which a liquefaction criterion stopped the stage.
+    std::size_t complete = 0;
+    for (const nlohmann::json& c : r.cycles) complete += c.at("complete").get<double>() == 1.0;
+    j["cycles_completed"] = complete;
+    j["liquefaction_cycle"] = r.stop_reason.rfind("liquefaction", 0) == 0 && !r.cycles.empty()
+                                  ? r.cycles.back().at("cycle")
+                                  : nlohmann::json();
+    j["cycles"] = r.cycles;
+  }
   return j;
+}
+
+void StageRunner::write_cycles(const std::vector<nlohmann::json>& current) const {
+  std::vector<nlohmann::json> rows;
+  for (const nlohmann::json& stage : completed_)
+    if (const auto c = stage.find("cycles"); c != stage.end())
+      for (const nlohmann::json& row : *c) rows.push_back(row);
+  rows.insert(rows.end(), current.begin(), current.end());
+  write_text_file(dir_ + "/cycles.csv", cycle_table_csv(rows));
 }
 
 void StageRunner::write_summary(double wall_seconds) const {

@@ -31,6 +31,7 @@ struct StageResult {
   // W2^P < 0 and the first of 3 consecutive negative windows; values at the end of that window.
   StatePoint start, first_negative, sustained;
   nlohmann::json end;   // the wing's end-of-stage measures
+  std::vector<nlohmann::json> cycles;  // cyclic stages: one row per cycle (lab/cyclic_law.hpp cycle_json)
 };
 
 class StageRunner {
@@ -96,6 +97,8 @@ class StageRunner {
   void print_progress(const StageSpec& stage, const StageState& state, const StageSample& sample,
                       double elapsed_seconds, std::uint64_t steps_this_session);
   void write_summary(double wall_seconds) const;
+  // cycles.csv: the cycles of the finished stages, then `current` (the stage running).
+  void write_cycles(const std::vector<nlohmann::json>& current) const;
   nlohmann::json stage_json(const StageResult& r) const;
   std::size_t restore_run_block(const std::vector<char>& block, const std::optional<nlohmann::json>& record,
                                 std::optional<StageState>& runtime);

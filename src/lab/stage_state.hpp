@@ -25,6 +25,7 @@ struct StageState {
   int calm_checks = 0;                // consecutive checks with every stress on target (equilibrium)
   int negative_windows = 0;           // consecutive series windows with W2^P < 0
   bool warned_inertia = false;
+  CycleState cycle;                   // the cyclic law's state (lab/cyclic_law.hpp)
   StatePoint start, first_negative, sustained, run_start;
 };
 

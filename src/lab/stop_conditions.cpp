@@ -19,7 +19,11 @@ std::string stop_reason(const StageSpec& stage, StageState& state, const StageSa
     return fmt::format("p' fell below {:.2f} kPa", *c.mean_stress_below / kPa);
   if (c.time && s.stage_time >= *c.time) return "stage time reached";
   if (c.max_steps && s.stage_steps >= *c.max_steps) return "step limit reached";
-  if (stage_law_exhausted(stage, state.references, s.stage_time)) return "confining stress target reached zero";
+  if (c.mean_stress_below_fraction && p < *c.mean_stress_below_fraction * state.references.mean_stress)
+    return fmt::format("liquefaction: p' fell below {} of p'0 = {:.2f} kPa (r_u = {:.3f}) in cycle {}",
+                       *c.mean_stress_below_fraction, state.references.mean_stress / kPa,
+                       1 - p / state.references.mean_stress, state.cycle.current.cycle);
+  if (std::string law = stage_law_stop(stage, state.references, state.cycle, s.stage_time); !law.empty()) return law;
   if (c.instability && state.sustained.found) return "instability (sustained negative W2^P)";
   if (c.equilibrium) {
     state.calm_checks = s.stress_on_target ? state.calm_checks + 1 : 0;
@@ -38,6 +42,7 @@ double stage_progress(const StageSpec& stage, const StageState& state, const Sta
   if (c.time) towards(s.stage_time / *c.time);
   if (c.max_steps) towards(static_cast<double>(s.stage_steps) / *c.max_steps);
   if (c.q_at_least) towards((s.deviator_stress - state.start.q) / (*c.q_at_least - state.start.q));
+  if (c.cycles) towards(static_cast<double>(state.cycle.done.size()) / *c.cycles);
   if (c.mean_stress_below)
     towards((state.references.mean_stress - s.mean_stress) / (state.references.mean_stress - *c.mean_stress_below));
   return done;

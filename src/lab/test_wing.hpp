@@ -6,7 +6,7 @@
 // virtual call costs nothing here; the hot loops stay in the engine.
 //
 // A step of a stage, as the runner drives it:
-//   wing.drive(stage, state, control)      boundary motion for the stage law
+//   wing.drive(stage, state, control)      boundary reading -> motion for the stage law
 //   model().advance()                      one DEM step
 //   every output_every: wing.series_row()  one series row (the runner adds W2^P's window)
 //   every check_every:  wing.sample()      boundary p', q, strain -> stop conditions
@@ -44,8 +44,9 @@ class TestWing {
 
   // A fresh stage: fills the stage's references and start values from the state now.
   virtual void begin_stage(const StageSpec& stage, StageState& state) = 0;
-  // Before each step: sets the boundary motion the stage law asks for.
-  virtual void drive(const StageSpec& stage, const StageState& state, const StageControl& control) = 0;
+  // Before each step: reads the boundary (lab/boundary_reading.hpp) and sets the motion the
+  // stage law asks for (lab/stage_laws.hpp stage_drive, which advances the law's own state).
+  virtual void drive(const StageSpec& stage, StageState& state, const StageControl& control) = 0;
   // The boundary now, for stop conditions and progress (cheap: no contact sums).
   virtual StageSample sample(const StageSpec& stage, const StageState& state, const StageControl& control) = 0;
 

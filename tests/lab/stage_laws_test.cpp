@@ -46,6 +46,19 @@ void expect_strain_rate(const DirectionDrive& d, double rate) {
   EXPECT_NEAR(d.strain_rate, rate, kRateTolerance);
 }
 
+// The law at `stage_time` s with boundary stresses (axial, lateral), Pa.
+AxisymmetricDrive drive_at(const StageSpec& s, const StageReferences& r, double axial, double lateral,
+                           double stage_time) {
+  BoundaryReading now;
+  now.axial_stress = axial, now.lateral_stress = lateral, now.stage_time = stage_time;
+  CycleState cycle;
+  return stage_drive(s, r, cycle, now);
+}
+
+bool exhausted(const StageSpec& s, const StageReferences& r, double stage_time) {
+  return !stage_law_stop(s, r, CycleState{}, stage_time).empty();
+}
+
 }  // namespace
 
 TEST(StageLaws, ReferencesDefaultToTheStageStart) {
@@ -72,23 +85,23 @@ TEST(StageLaws, IsotropicServoesBothDirectionsToTheMeanTarget) {
   StageSpec s = stage_of(StageType::isotropic);
   s.mean_stress = 400e3;
   const StageReferences r = stage_references(s, kAxial, kLateral);
-  const AxisymmetricDrive d = stage_drive(s, r, kAxial, kLateral, 1e-3);
+  const AxisymmetricDrive d = drive_at(s, r, kAxial, kLateral, 1e-3);
   expect_stress(d.axial, 400e3);
   expect_stress(d.lateral, 400e3);
 }
 
 TEST(StageLaws, DrainedImposesAxialStrainRateAndHoldsConfiningStress) {
   StageSpec s = stage_of(StageType::drained);
-  const AxisymmetricDrive d = stage_drive(s, stage_references(s, kAxial, kLateral), 350e3, 140e3, 1e-3);
+  const AxisymmetricDrive d = drive_at(s, stage_references(s, kAxial, kLateral), 350e3, 140e3, 1e-3);
   expect_strain_rate(d.axial, 5.0);
   expect_stress(d.lateral, kLateral);  // the start's sigma_r, not the current 140 kPa
   s.confining_stress = 100e3;
-  expect_stress(stage_drive(s, stage_references(s, kAxial, kLateral), kAxial, kLateral, 0).lateral, 100e3);
+  expect_stress(drive_at(s, stage_references(s, kAxial, kLateral), kAxial, kLateral, 0).lateral, 100e3);
 }
 
 TEST(StageLaws, UndrainedKeepsTheVolume) {
   const StageSpec s = stage_of(StageType::undrained);
-  const AxisymmetricDrive d = stage_drive(s, stage_references(s, kAxial, kLateral), kAxial, kLateral, 1e-3);
+  const AxisymmetricDrive d = drive_at(s, stage_references(s, kAxial, kLateral), kAxial, kLateral, 1e-3);
   expect_strain_rate(d.axial, 5.0);
   EXPECT_EQ(d.lateral.mode, DriveMode::constant_volume);
 }
@@ -97,11 +110,11 @@ TEST(StageLaws, ConstantMeanStressSetsLateralFromTheAxialStress) {
   const StageSpec s = stage_of(StageType::constant_p);
   const StageReferences r = stage_references(s, kAxial, kLateral);  // p' target 200 kPa
   // sigma_r = (3 p' - sigma_a)/2: (600 - 360)/2 = 120 kPa.
-  AxisymmetricDrive d = stage_drive(s, r, 360e3, 999e3, 1e-3);
+  AxisymmetricDrive d = drive_at(s, r, 360e3, 999e3, 1e-3);
   expect_strain_rate(d.axial, 5.0);
   expect_stress(d.lateral, 120e3);
   // sigma_a above 3 p': the target would be negative, it is 0.
-  d = stage_drive(s, r, 700e3, 0, 1e-3);
+  d = drive_at(s, r, 700e3, 0, 1e-3);
   expect_stress(d.lateral, 0.0);
 }
 
@@ -109,10 +122,10 @@ TEST(StageLaws, CsdRadialStrainMovesTheCylinderOutAndHoldsQOnThePlatens) {
   StageSpec s = stage_of(StageType::csd);
   s.csd_mode = CsdMode::radial_strain;
   const StageReferences r = stage_references(s, kAxial, kLateral);  // held q = 150 kPa
-  const AxisymmetricDrive d = stage_drive(s, r, 290e3, 130e3, 2e-3);
+  const AxisymmetricDrive d = drive_at(s, r, 290e3, 130e3, 2e-3);
   expect_strain_rate(d.lateral, -0.8);   // outward: negative compression strain rate
   expect_stress(d.axial, 130e3 + 150e3);  // sigma_a = sigma_r (now) + q
-  EXPECT_FALSE(stage_law_exhausted(s, r, 1.0));  // this mode never runs out
+  EXPECT_FALSE(exhausted(s, r, 1.0));  // this mode never runs out
 }
 
 TEST(StageLaws, CsdMeanStressRampLowersPAtConstantQ) {
@@ -121,17 +134,17 @@ TEST(StageLaws, CsdMeanStressRampLowersPAtConstantQ) {
   const StageReferences r = stage_references(s, kAxial, kLateral);  // p0 = 200 kPa, q = 150 kPa
   // t = 2 ms: p' = 200 - 20e6 * 2e-3 / 1e3 = 160 kPa; sigma_r = p' - q/3 = 110 kPa,
   // sigma_a = p' + 2q/3 = 260 kPa.
-  AxisymmetricDrive d = stage_drive(s, r, 1.0, 2.0, 2e-3);  // independent of the stresses now
+  AxisymmetricDrive d = drive_at(s, r, 1.0, 2.0, 2e-3);  // independent of the stresses now
   expect_stress(d.lateral, 110e3);
   expect_stress(d.axial, 260e3);
   EXPECT_NEAR(d.axial.target_stress - d.lateral.target_stress, kDeviator, kStressTolerance);
   // The confining target reaches zero at t* = (p0 - q/3)/rate = 150e3 / 20e6 = 7.5 ms.
-  EXPECT_FALSE(stage_law_exhausted(s, r, 7.4e-3));
-  EXPECT_TRUE(stage_law_exhausted(s, r, 7.6e-3));
-  d = stage_drive(s, r, 0, 0, 7.6e-3);  // p' = 48 kPa: sigma_r = -2 kPa -> 0, sigma_a = 148 kPa
+  EXPECT_FALSE(exhausted(s, r, 7.4e-3));
+  EXPECT_TRUE(exhausted(s, r, 7.6e-3));
+  d = drive_at(s, r, 0, 0, 7.6e-3);  // p' = 48 kPa: sigma_r = -2 kPa -> 0, sigma_a = 148 kPa
   expect_stress(d.lateral, 0.0);
   expect_stress(d.axial, 148e3);
-  d = stage_drive(s, r, 0, 0, 20e-3);  // p' = -200 kPa: both targets 0, never negative
+  d = drive_at(s, r, 0, 0, 20e-3);  // p' = -200 kPa: both targets 0, never negative
   expect_stress(d.lateral, 0.0);
   expect_stress(d.axial, 0.0);
 }
@@ -139,7 +152,7 @@ TEST(StageLaws, CsdMeanStressRampLowersPAtConstantQ) {
 TEST(StageLaws, OnlyTheCsdRampIsEverExhausted) {
   for (StageType t : {StageType::isotropic, StageType::drained, StageType::undrained, StageType::constant_p}) {
     const StageSpec s = stage_of(t);
-    EXPECT_FALSE(stage_law_exhausted(s, stage_references(s, kAxial, kLateral), 1e3)) << stage_type_name(t);
+    EXPECT_FALSE(exhausted(s, stage_references(s, kAxial, kLateral), 1e3)) << stage_type_name(t);
   }
 }
 

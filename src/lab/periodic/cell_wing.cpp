@@ -45,10 +45,15 @@ void PeriodicCellWing::begin_stage(const StageSpec& stage, StageState& state) {
   state.start = state_point(m);
 }
 
-void PeriodicCellWing::drive(const StageSpec& stage, const StageState& state, const StageControl& control) {
+void PeriodicCellWing::drive(const StageSpec& stage, StageState& state, const StageControl& control) {
   const CellStress measured = measure_cell_stress(sim);
-  const double axial = measured.stress(2, 2), lateral = 0.5 * (measured.stress(0, 0) + measured.stress(1, 1));
-  const AxisymmetricDrive d = stage_drive(stage, state.references, axial, lateral, sim.time - state.start_time);
+  BoundaryReading now;
+  now.axial_stress = measured.stress(2, 2), now.lateral_stress = 0.5 * (measured.stress(0, 0) + measured.stress(1, 1));
+  const Vec3 length = sim.settings.periodic->length();
+  now.stage_axial_strain = 1.0 - length.z / state.start_height;
+  now.stage_volumetric_strain = 1.0 - length.x * length.y * length.z / state.start_volume;
+  now.stage_time = sim.time - state.start_time, now.time = sim.time, now.step = sim.step;
+  const AxisymmetricDrive d = stage_drive(stage, state.references, state.cycle, now);
   apply_cell_drive(sim, d.axial, d.lateral, measured, control.servo, state.start_volume);
 }
 

@@ -32,7 +32,7 @@ class PeriodicCellWing final : public TestWing {
 
   Simulation& model() override { return sim; }
   void begin_stage(const StageSpec& stage, StageState& state) override;
-  void drive(const StageSpec& stage, const StageState& state, const StageControl& control) override;
+  void drive(const StageSpec& stage, StageState& state, const StageControl& control) override;
   StageSample sample(const StageSpec& stage, const StageState& state, const StageControl& control) override;
   std::string series_header() const override;
   SeriesRecord series_row(const StageSpec* stage, std::size_t stage_index, StageState* state,

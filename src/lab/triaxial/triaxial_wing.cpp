@@ -54,10 +54,14 @@ void TriaxialWing::begin_stage(const StageSpec& stage, StageState& state) {
   state.start = state_point(measure());
 }
 
-void TriaxialWing::drive(const StageSpec& stage, const StageState& state, const StageControl& control) {
+void TriaxialWing::drive(const StageSpec& stage, StageState& state, const StageControl& control) {
   const TriaxialCell& cell = lab.cell;
-  const AxisymmetricDrive d =
-      stage_drive(stage, state.references, cell.axial_stress(sim), cell.radial_stress(sim), sim.time - state.start_time);
+  BoundaryReading now;
+  now.axial_stress = cell.axial_stress(sim), now.lateral_stress = cell.radial_stress(sim);
+  now.stage_axial_strain = 1.0 - cell.height(sim) / state.start_height;
+  now.stage_volumetric_strain = 1.0 - cell.volume(sim) / state.start_volume;
+  now.stage_time = sim.time - state.start_time, now.time = sim.time, now.step = sim.step;
+  const AxisymmetricDrive d = stage_drive(stage, state.references, state.cycle, now);
   apply_drive(sim, cell, d.axial, d.lateral, control.servo, state.start_volume);
 }
 
