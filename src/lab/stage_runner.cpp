@@ -90,14 +90,16 @@ StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, co
   // checkpoint_minutes. Checkpoints only read the model: the results do not depend on them.
   const std::uint64_t first_checkpoint_at = std::max<std::uint64_t>(1, settings_.checkpoint_every / 10);
   int checkpoints_in_stage = 0;
-  // A cyclic stage's rows: its closed cycles, and at its end the cycle it stopped in.
+  // A cyclic stage's rows: its closed cycles, and at its end the cycle it stopped in (unless it
+  // stopped because its cycles were done: the steps after the last one are no cycle).
   const bool cyclic = stage.type == StageType::cyclic;
   const bool undrained = stage.cyclic.drainage == Drainage::undrained;
   const auto cycle_rows = [&](const StageState& s, bool with_partial) {
     std::vector<nlohmann::json> rows;
     for (const CycleRecord& c : s.cycle.done)
       rows.push_back(cycle_json(stage.name, c, s.references.mean_stress, undrained));
-    if (with_partial && s.cycle.started && s.cycle.last.step > s.cycle.current.start_step)
+    const bool cycles_done = stage.stop.cycles && s.cycle.done.size() >= *stage.stop.cycles;
+    if (with_partial && !cycles_done && s.cycle.started && s.cycle.last.step > s.cycle.current.start_step)
       rows.push_back(cycle_json(stage.name, partial_cycle(s.cycle), s.references.mean_stress, undrained));
     return rows;
   };

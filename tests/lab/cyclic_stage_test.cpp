@@ -1,0 +1,212 @@
+// The cyclic stage (lab/cyclic_law.hpp, docs/physics.md §4.5) on small specimens of both
+// boundaries, each check with its expected value and tolerance:
+//   - a frictionless packing (300 spheres, periodic cell, local damping 0.02) cycled drained at
+//     +-1e-4 axial strain closes its loops: no volumetric strain accumulates (|eps_v| at every
+//     cycle end below 1e-7; the packing's first cycle at a grain friction of 0.3 contracts by
+//     4e-6), the loops repeat (extremes of q within 3 % of the amplitude from cycle to cycle) and
+//     enclose only the local damping's share (D < 0.01; 0.004 without local damping, 0.012 at
+//     0.1: measured on this packing);
+//   - undrained cycles keep the volume: |eps_v| <= 1e-12 at every series row, in the cell (the
+//     drive keeps L_x L_y L_z to round-off) and in the cylinder (pi R^2 H kept to round-off);
+//     the pore pressure ratio r_u = 1 - p'/p'0 grows from cycle to cycle on the medium-loose
+//     frictional packing (e = 0.64) and each cycle reaches the q limits;
+//   - a kill in mid-cycle resumes bit-identical: series.csv and cycles.csv byte for byte.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "lab/protocol.hpp"
+#include "lab/run/protocol_run.hpp"
+#include "support/files.hpp"
+#include "support/tiny_specimen.hpp"
+#include "util/interrupt.hpp"
+
+using namespace grainlab;
+
+namespace {
+
+std::string dir() { return grainlab::test::temp_folder("grainlab-cyclic-tests"); }
+
+using Row = std::map<std::string, std::string>;
+std::vector<Row> read_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  std::stringstream h(line);
+  for (std::string name; std::getline(h, name, ',');) header.push_back(name);
+  std::vector<Row> rows;
+  while (std::getline(in, line)) {
+    std::stringstream fields(line);
+    Row row;
+    std::size_t k = 0;
+    for (std::string value; std::getline(fields, value, ',') && k < header.size(); ++k) row[header[k]] = value;
+    rows.push_back(row);
+  }
+  return rows;
+}
+double number(const Row& r, const std::string& key) { return std::stod(r.at(key)); }
+
+// Runs a protocol; returns its run directory.
+std::string run(const std::string& name, const std::string& text) {
+  const std::string file = grainlab::test::write_file(dir(), name + ".toml", text);
+  TriaxialTest t(load_protocol(file), dir() + "/" + name);
+  t.quiet = true;
+  t.overwrite = true;
+  t.run();
+  return dir() + "/" + name;
+}
+
+// The 300-sphere periodic specimens at p'0 = 200 kPa, compacted at `compaction_friction`, tested
+// at the grain friction `friction`.
+std::string cell_specimen(const std::string& name, double compaction_friction, double friction) {
+  return run(name, fmt::format(R"([material]
+friction = {1}
+[specimen]
+boundary = "periodic"
+particles = 300
+grading_diameter_mm = [0.15, 0.30]
+grading_passing_percent = [0.0, 100.0]
+p0_kPa = 200.0
+compaction_friction = {0}
+seed = 3
+[servo]
+max_strain_rate = 100.0
+[output]
+every = 250
+)", compaction_friction, friction)) + "/consolidated.state";
+}
+
+// The frictional cell specimen (e = 0.64), prepared once for the tests that use it.
+const std::string& frictional_cell() {
+  static const std::string state = cell_specimen("frictional", 0.1, 0.3);
+  return state;
+}
+
+std::string start(const std::string& state, const std::string& boundary) {
+  return "[start]\nboundary = \"" + boundary + "\"\nstate = \"" + state + "\"\n[servo]\nmax_strain_rate = 100.0\n";
+}
+
+const char* kUndrainedCycles = R"(
+[[stages]]
+name = "cycles"
+type = "cyclic"
+control = "stress"
+drainage = "undrained"
+axial_strain_rate = 5.0
+q_amplitude_kPa = 60.0
+[stages.stop]
+cycles = 3
+double_amplitude_axial_strain = 0.05
+)";
+
+}  // namespace
+
+TEST(CyclicStage, AFrictionlessPackingClosesItsLoopsWithoutAccumulation) {
+  const std::string state = cell_specimen("frictionless", 0.0, 0.0);
+  const std::string out = run("elastic", start(state, "periodic") + R"(
+[material]
+friction = 0.0
+[simulation]
+local_damping = 0.02
+[output]
+every = 250
+[[stages]]
+name = "hold"
+type = "isotropic"
+p_kPa = 200.0
+[stages.stop]
+max_steps = 20000
+[[stages]]
+name = "cycles"
+type = "cyclic"
+control = "strain"
+drainage = "drained"
+axial_strain_rate = 0.5
+axial_strain_amplitude = 1e-4
+[stages.stop]
+cycles = 4
+)");
+  const auto cycles = read_csv(out + "/cycles.csv");
+  ASSERT_EQ(cycles.size(), 4u);  // no partial row after the last cycle
+  const double amplitude = 0.5 * (number(cycles[1], "q_max_kPa") - number(cycles[1], "q_min_kPa"));
+  for (std::size_t k = 0; k < cycles.size(); ++k) {
+    const Row& c = cycles[k];
+    std::printf("  cycle %s: q from %.4f to %.4f kPa, eps_v = %.3e, E_sec = %.3f MPa, D = %.5f\n", c.at("cycle").c_str(),
+                number(c, "q_min_kPa"), number(c, "q_max_kPa"), number(c, "volumetric_strain_end"),
+                number(c, "secant_modulus_MPa"), number(c, "damping_ratio"));
+    EXPECT_LT(std::abs(number(c, "volumetric_strain_end")), 1e-7);
+    EXPECT_LT(number(c, "damping_ratio"), 0.01);
+    EXPECT_NEAR(number(c, "axial_strain_double_amplitude"), 2e-4, 2e-6);  // within a step's strain of 2 x 1e-4
+    if (k >= 2) {
+      EXPECT_NEAR(number(c, "q_max_kPa"), number(cycles[k - 1], "q_max_kPa"), 0.03 * amplitude);
+      EXPECT_NEAR(number(c, "q_min_kPa"), number(cycles[k - 1], "q_min_kPa"), 0.03 * amplitude);
+    }
+  }
+  EXPECT_TRUE(cycles[0].at("pore_pressure_ratio") == "nan");  // drained: no pore pressure
+  std::ifstream in(out + "/summary.json");
+  const nlohmann::json stage = nlohmann::json::parse(in).at("stages").at(1);
+  EXPECT_EQ(stage.at("cycles_completed").get<int>(), 4);
+  EXPECT_TRUE(stage.at("liquefaction_cycle").is_null());
+  EXPECT_EQ(stage.at("stop_reason").get<std::string>(), "4 cycles done");
+}
+
+TEST(CyclicStage, UndrainedCyclesKeepTheVolumeAndBuildPorePressureOnBothBoundaries) {
+  const std::string cell = frictional_cell();
+  const std::string cylinder = run("cylinder", grainlab::test::tiny_specimen(1) + "[output]\nevery = 250\n") +
+                               "/consolidated.state";
+  for (const auto& [boundary, state] : {std::pair<std::string, std::string>{"periodic", cell}, {"rigid_walls", cylinder}}) {
+    const std::string out = run("undrained-" + boundary, start(state, boundary) + "[output]\nevery = 250\n" +
+                                                              kUndrainedCycles);
+    double worst = 0.0;
+    const auto series = read_csv(out + "/series.csv");
+    const double start_volumetric = number(series.at(0), "volumetric_strain");
+    for (const Row& r : series) worst = std::max(worst, std::abs(number(r, "volumetric_strain") - start_volumetric));
+    const auto cycles = read_csv(out + "/cycles.csv");
+    ASSERT_EQ(cycles.size(), 3u) << boundary;
+    std::printf("  %s: %zu rows, |eps_v| <= %.2e (tolerance 1e-12); r_u by cycle %.4f %.4f %.4f\n", boundary.c_str(),
+                series.size(), worst, number(cycles[0], "pore_pressure_ratio"), number(cycles[1], "pore_pressure_ratio"),
+                number(cycles[2], "pore_pressure_ratio"));
+    EXPECT_LE(worst, 1e-12) << boundary;
+    for (std::size_t k = 0; k < cycles.size(); ++k) {
+      EXPECT_GE(number(cycles[k], "q_max_kPa"), 60.0) << boundary;
+      EXPECT_LE(number(cycles[k], "q_min_kPa"), -60.0) << boundary;
+      EXPECT_LE(std::abs(number(cycles[k], "volumetric_strain_end")), 1e-12) << boundary;
+      EXPECT_GT(number(cycles[k], "pore_pressure_ratio"), k == 0 ? 0.0 : number(cycles[k - 1], "pore_pressure_ratio"))
+          << boundary << " cycle " << k + 1;
+    }
+  }
+}
+
+TEST(CyclicStage, AKillInMidCycleResumesBitIdentical) {
+  const std::string state = frictional_cell();
+  const std::string text = start(state, "periodic") + "[output]\nevery = 250\ncheckpoint_every = 1000\n" + kUndrainedCycles;
+  const std::string whole = run("cycles-whole", text);
+  const std::string file = grainlab::test::write_file(dir(), "cycles-cut.toml", text);
+  {
+    TriaxialTest cut(load_protocol(file), dir() + "/cycles-cut");
+    cut.quiet = true;
+    cut.overwrite = true;
+    // A SIGINT inside the second cycle (the first closes about 3,940 steps into the stage).
+    cut.set_stage_observer([](std::uint64_t) {
+      interrupt_signal().store(SIGINT);
+      return false;
+    }, 5300);
+    EXPECT_THROW(cut.run(), Interrupted);
+    interrupt_signal().store(0);
+  }
+  const std::string cut_cycles = grainlab::test::read_file(dir() + "/cycles-cut/cycles.csv");
+  EXPECT_EQ(TriaxialTest::resume(dir() + "/cycles-cut", true), 0);
+  const std::string whole_cycles = grainlab::test::read_file(whole + "/cycles.csv");
+  std::printf("  cycles.csv: %zu bytes before the resume, %zu after, %zu uninterrupted\n", cut_cycles.size(),
+              grainlab::test::read_file(dir() + "/cycles-cut/cycles.csv").size(), whole_cycles.size());
+  EXPECT_LT(cut_cycles.size(), whole_cycles.size());  // the cut came inside the run's cycles
+  EXPECT_EQ(grainlab::test::read_file(dir() + "/cycles-cut/series.csv"), grainlab::test::read_file(whole + "/series.csv"));
+  EXPECT_EQ(grainlab::test::read_file(dir() + "/cycles-cut/cycles.csv"), whole_cycles);
+}
