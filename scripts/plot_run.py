@@ -18,6 +18,10 @@ run, ./figures-compare for several):
   micro_time          coordination, a_n, a_c against time (Fig 7)
   eta_e_instability   stress ratio at instability against void ratio at instability (Fig 8)
 
+and, for runs with cyclic stages (RUN_DIR/cycles.csv; scripts/plot_cycles.py): cyclic_loops
+(q-eps_a loops), cyclic_stress_path (q-p'), cyclic_ru_n (r_u and the double amplitude of axial
+strain against the cycle number).
+
 and OUT_DIR/plot-data.json, the exact arrays plotted (per figure, panel, run: x and y, marker
 coordinates, the fitted slope), so that tests can check what was drawn.
 
@@ -33,6 +37,9 @@ import json
 import math
 import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_cycles  # noqa: E402  (beside this script, installed with it)
 
 # Columns without which no figure can be drawn; the others (micromechanics) are optional.
 REQUIRED_COLUMNS = ("time_s", "stage", "axial_strain", "void_ratio", "p_contacts_kPa", "q_contacts_kPa")
@@ -522,6 +529,10 @@ def main(argv):
             "points": points}
     else:
         data["skipped"]["eta_e_instability"] = "no CSD stage with an instability onset (p', q, e) in summary.json"
+
+    cyclic, cyclic_skipped = plot_cycles.draw(plt, runs, colors, out_dir, save)
+    data["figures"].update(cyclic)
+    data["skipped"].update(cyclic_skipped)
 
     for name, why in data["skipped"].items():
         note(f"figure {name} skipped: {why}")

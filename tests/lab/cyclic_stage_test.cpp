@@ -10,6 +10,7 @@
 //     drive keeps L_x L_y L_z to round-off) and in the cylinder (pi R^2 H kept to round-off);
 //     the pore pressure ratio r_u = 1 - p'/p'0 grows from cycle to cycle on the medium-loose
 //     frictional packing (e = 0.64) and each cycle reaches the q limits;
+//   - grainlab plot draws r_u by cycle as cycles.csv holds it, and the loops on the control stress;
 //   - a kill in mid-cycle resumes bit-identical: series.csv and cycles.csv byte for byte.
 #include <gtest/gtest.h>
 
@@ -21,6 +22,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "io/figures.hpp"
 #include "lab/protocol.hpp"
 #include "lab/run/protocol_run.hpp"
 #include "support/files.hpp"
@@ -181,6 +183,17 @@ TEST(CyclicStage, UndrainedCyclesKeepTheVolumeAndBuildPorePressureOnBothBoundari
       EXPECT_GT(number(cycles[k], "pore_pressure_ratio"), k == 0 ? 0.0 : number(cycles[k - 1], "pore_pressure_ratio"))
           << boundary << " cycle " << k + 1;
     }
+    // The figures draw what cycles.csv holds: r_u by cycle, and the loops from the cyclic rows.
+    ASSERT_EQ(plot_runs({out}, out + "/figures"), 0);
+    std::ifstream in(out + "/figures/plot-data.json");
+    const nlohmann::json figures = nlohmann::json::parse(in).at("figures");
+    const nlohmann::json& ru = figures.at("cyclic_ru_n").at("series").at(0).at("pore_pressure_ratio");
+    ASSERT_EQ(ru.size(), cycles.size());
+    for (std::size_t k = 0; k < cycles.size(); ++k)
+      EXPECT_DOUBLE_EQ(ru[k].get<double>(), number(cycles[k], "pore_pressure_ratio"));
+    EXPECT_EQ(figures.at("cyclic_loops").at("series").at(0).at("y_column").get<std::string>(),
+              boundary == "periodic" ? "q_contacts_kPa" : "q_walls_kPa");  // the control stress
+    EXPECT_GE(figures.at("cyclic_loops").at("series").at(0).at("x").size(), 40u);
   }
 }
 
