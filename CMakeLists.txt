@@ -151,6 +151,7 @@ target_link_libraries(grainlab_lab PUBLIC grainlab_measure grainlab_io)
 # protocols it writes (lab/triaxial/input_check.hpp).
 add_library(grainlab_study
   src/study/study_spec.cpp
+  src/study/study_check.cpp
   src/study/study_runner.cpp
   src/study/study_files.cpp
   src/study/study_directory.cpp
@@ -195,7 +196,7 @@ if(GRAINLAB_PYTHON)
     src/python/lab_bindings.cpp
     src/python/contact_arrays.cpp
   )
-  target_link_libraries(_grainlab PRIVATE grainlab_lab grainlab_bench)
+  target_link_libraries(_grainlab PRIVATE grainlab_lab grainlab_bench grainlab_study)
   set_target_properties(_grainlab PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${GRAINLAB_PYTHON_DIR}/grainlab)
   file(GLOB GRAINLAB_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/python/grainlab/*.py)
   foreach(source ${GRAINLAB_PYTHON_SOURCES})

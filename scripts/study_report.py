@@ -14,6 +14,8 @@ the tables, so that a test can check them against the jobs' summaries. The compa
 paper, quantity by quantity, is scripts/report_comparison.py; its closing notes are the study
 file's [report] notes (the authors' reading of the differences, with the runs that back it). Nothing in the report
 is typed by hand: every number comes from the runs (or, for the paper, from [report.paper]).
+A study of cyclic tests (run directories with cycles.csv) gets the cyclic resistance report of
+scripts/cyclic_report.py instead.
 """
 
 import argparse
@@ -27,6 +29,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_run  # noqa: E402  (the figures of runs)
 import report_comparison  # noqa: E402  (the table against the paper)
 import report_costs  # noqa: E402  (the wall-clock table)
+import cyclic_report  # noqa: E402  (the report of a study of cyclic tests)
 
 
 def load_json(path):
@@ -253,6 +256,7 @@ def main(argv):
     jobs = [j for j in state["jobs"] if j.get("status") == "done"]
     runs = {j["name"]: os.path.join(study_dir, j["run_directory"]) for j in jobs}
     specimens, tests = {}, []
+    cyclic_tests = False
     for j in jobs:
         summary = load_json(os.path.join(runs[j["name"]], "summary.json"))
         if j["kind"] == "preparation":
@@ -260,7 +264,7 @@ def main(argv):
             specimens[j["specimen"]] = {
                 "name": j["specimen"], "job": j["name"], "wall_seconds": j["wall_seconds"],
                 "particles": prep.get("particles"), "diameter_ratio": prep.get("diameter_ratio_D_over_dmax"),
-                "p0_kPa": prep.get("p_walls_kPa"), "target_void_ratio": prep.get("target_void_ratio"),
+                "p0_kPa": prep.get("p_walls_kPa", prep.get("p_contacts_kPa")), "target_void_ratio": prep.get("target_void_ratio"),
                 "target_definition": prep.get("target_definition"),
                 "void_ratio_chamber": prep.get("void_ratio_chamber"),
                 "void_ratio_interior": prep.get("void_ratio_interior"),
@@ -268,6 +272,9 @@ def main(argv):
                 "compaction_friction": prep.get("compaction_friction"), **preparer_range(prep),
                 "trials": len(prep.get("trials", [])), "target_not_reached": prep.get("target_not_reached"),
                 "void_ratio_tolerance": job_specimen(study_dir, j["name"]).get("void_ratio_tolerance", 0.003)}
+            continue
+        if os.path.isfile(os.path.join(runs[j["name"]], "cycles.csv")):
+            cyclic_tests = True
             continue
         rows = series_rows(runs[j["name"]])
         csd = csd_stage(summary)
@@ -289,6 +296,9 @@ def main(argv):
             inertial = [r["inertial_number"] for r in rows if math.isfinite(r.get("inertial_number", math.nan))]
             t["max_inertial_number"] = max(inertial) if inertial else math.nan
         tests.append(t)
+
+    if cyclic_tests:  # a study of cyclic tests: its own report (scripts/cyclic_report.py)
+        return cyclic_report.write(state, jobs, runs, specimens, out, fig_dir, fig_rel, unfinished, finite_or_none)
 
     # Figures: one set per report group (plot_run.py), and eta-e with the laboratory band.
     groups = report_cfg.get("groups", []) or [{"name": "all", "title": "all tests", "tests": [t["name"] for t in tests]}]

@@ -20,6 +20,7 @@
 #include "lab/protocol.hpp"
 #include "lab/run/protocol_run.hpp"
 #include "study/slurm_submit.hpp"
+#include "study/study_check.hpp"
 #include "study/study_directory.hpp"
 #include "study/study_job.hpp"
 #include "study/study_runner.hpp"
@@ -177,7 +178,7 @@ int main(int argc, char** argv) {
       return scene_run ? run_scene_file(file, out_dir, overwrite) : run_protocol(file, out_dir, overwrite, trial_cache);
     }
     if (check->parsed()) {
-      fmt::print("{}", check_input(file));
+      fmt::print("{}", check_any_input(file));
       return 0;
     }
     if (bench_cmd->parsed()) return run_bench(bench_options);

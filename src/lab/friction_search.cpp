@@ -94,4 +94,10 @@ void run_compaction_trial(StageRunner& runner, Simulation& sim, const ProtocolSp
   runner.run_stage(compaction, 0, control, runtime);
 }
 
+nlohmann::json trial_json(const PreparationTrial& t) {
+  return {{"compaction_friction", t.compaction_friction}, {"void_ratio_chamber", t.void_ratio_chamber},
+          {"void_ratio_interior", t.void_ratio_interior}, {"steps", t.steps},
+          {"wall_seconds", t.wall_seconds}, {"from_cache", t.from_cache}};
+}
+
 }  // namespace grainlab

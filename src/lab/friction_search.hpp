@@ -7,6 +7,8 @@
 #include <functional>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "engine/simulation.hpp"
 #include "lab/stage_runner.hpp"
 #include "lab/protocol.hpp"
@@ -20,6 +22,10 @@ struct PreparationTrial {
   double wall_seconds;       // this run's (a trial from the cache: the time to load it)
   bool from_cache = false;   // taken from the compaction-trial cache (lab/triaxial/compaction_trial_cache.hpp)
 };
+
+// A trial as the preparation report lists it (summary.json "preparation.trials"): the same keys for
+// every boundary (in the periodic cell the chamber and interior void ratios are the cell's).
+nlohmann::json trial_json(const PreparationTrial& t);
 
 // `trial(mu)`: one compaction at friction mu, returns the void ratio it reached (the one the
 // target refers to); `closest()`: {void ratio, friction} of the best trial so far (messages).

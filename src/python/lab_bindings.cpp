@@ -14,6 +14,7 @@
 #include "lab/run/input_check.hpp"
 #include "lab/run/protocol_run.hpp"
 #include "python/bindings.hpp"
+#include "study/study_check.hpp"
 #include "util/interrupt.hpp"
 
 namespace grainlab::python {
@@ -196,7 +197,7 @@ void bind_lab(py::module_& m) {
       },
       py::arg("runs"), py::arg("output") = "",
       "The figures of run directories, as `grainlab plot RUNS -o OUTPUT` draws them; returns the script's exit code");
-  m.def("check", &check_input, py::arg("path"),
+  m.def("check", &check_any_input, py::arg("path"),
         "What `grainlab check PATH` says of an input (str); raises ConfigError where `grainlab run` would refuse it");
   m.def("load_protocol", &load_protocol, py::arg("path"),
         "Reads and validates a protocol file; raises ConfigError naming file, line, key and reason");

@@ -138,11 +138,7 @@ nlohmann::json CellPreparation::run() {
   const Anisotropy fabric = measure_anisotropy(sim, m.stress_contacts);
   report["time_step_s"] = sim.settings.time_step;
   report["trials"] = nlohmann::json::array();
-  for (const auto& t : trials)
-    report["trials"].push_back({{"compaction_friction", t.compaction_friction},
-                                {"void_ratio", t.void_ratio_chamber},
-                                {"steps", t.steps},
-                                {"wall_seconds", t.wall_seconds}});
+  for (const auto& t : trials) report["trials"].push_back(trial_json(t));
   report["compaction_friction"] = best_trial.compaction_friction;
   // No wall layer: the chamber and interior void ratios are both the cell's.
   report["void_ratio_chamber"] = m.void_ratio;

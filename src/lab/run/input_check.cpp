@@ -69,22 +69,28 @@ std::string check_protocol(const std::string& file) {
                        spec.time_step_factor);
   else
     out += fmt::format("  time step {:.4g} s (the start state's)\n", time_step);
-  // Nominal cost, measured on the development machine for a 3,000-sphere specimen; run
-  // `grainlab bench` for this machine's figure.
-  constexpr double kMicrosecondsPerParticleStep = 0.25;
+  // The length of each stage in steps where its stops fix it, and its cost in particle-steps:
+  // `grainlab bench` measures this machine's microseconds per particle-step (docs/performance.md).
   for (const StageSpec& st : spec.stages) {
     double steps = NAN;
     if (st.stop.max_steps) steps = static_cast<double>(*st.stop.max_steps);
-    if (st.stop.axial_strain && st.axial_strain_rate > 0)
+    if (st.stop.axial_strain && st.axial_strain_rate > 0 && st.type != StageType::cyclic)
       steps = std::min(std::isnan(steps) ? INFINITY : steps, *st.stop.axial_strain / (st.axial_strain_rate * time_step));
     if (st.stop.time) steps = std::min(std::isnan(steps) ? INFINITY : steps, *st.stop.time / time_step);
-    if (std::isnan(steps))
-      out += fmt::format("  stage {} ({}): ends on a stress or instability condition; length not known in advance\n",
-                         st.name, stage_type_name(st.type));
+    // A strain-controlled cycle runs 4 amplitudes at the loading rate.
+    if (st.type == StageType::cyclic && st.cyclic.control == CyclicControl::strain && st.stop.cycles)
+      steps = std::min(std::isnan(steps) ? INFINITY : steps,
+                       *st.stop.cycles * 4 * st.cyclic.axial_strain_amplitude / (st.axial_strain_rate * time_step));
+    const std::string name = fmt::format("  stage {} ({})", st.name, stage_type_name(st.type));
+    if (std::isnan(steps) && st.type == StageType::cyclic)
+      out += fmt::format("{}: ends at liquefaction or after {}; a stress-controlled cycle lasts as long as the "
+                         "specimen's strain takes at the loading rate\n", name,
+                         st.stop.cycles ? fmt::format("{} cycles", *st.stop.cycles) : std::string("its other stops"));
+    else if (std::isnan(steps))
+      out += fmt::format("{}: ends on a stress or instability condition; length not known in advance\n", name);
     else
-      out += fmt::format("  stage {} ({}): at most {:.3g} steps, about {:.0f} s at {} us per particle-step\n", st.name,
-                         stage_type_name(st.type), steps, steps * particles * kMicrosecondsPerParticleStep * 1e-6,
-                         kMicrosecondsPerParticleStep);
+      out += fmt::format("{}: at most {:.3g} steps, {:.3g} particle-steps (times the microseconds per "
+                         "particle-step `grainlab bench` measures here)\n", name, steps, steps * particles);
   }
   return out;
 }

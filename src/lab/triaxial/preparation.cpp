@@ -151,13 +151,7 @@ nlohmann::json SpecimenPreparation::run() {
   report["growth_steps"] = growth_total;
   report["time_step_s"] = sim.settings.time_step;
   report["trials"] = nlohmann::json::array();
-  for (const auto& t : trials)
-    report["trials"].push_back({{"compaction_friction", t.compaction_friction},
-                                             {"void_ratio_chamber", t.void_ratio_chamber},
-                                             {"void_ratio_interior", t.void_ratio_interior},
-                                             {"steps", t.steps},
-                                             {"wall_seconds", t.wall_seconds},
-                                             {"from_cache", t.from_cache}});
+  for (const auto& t : trials) report["trials"].push_back(trial_json(t));
   report["compaction_friction"] = best_trial.compaction_friction;
   report["void_ratio_chamber"] = m.void_ratio_chamber;
   report["void_ratio_interior"] = m.void_ratio_interior;
