@@ -123,6 +123,7 @@ add_library(grainlab_lab
   src/lab/psd.cpp
   src/lab/stage_laws.cpp
   src/lab/cyclic_law.cpp
+  src/lab/instability.cpp
   src/lab/stop_conditions.cpp
   src/lab/checkpoint.cpp
   src/lab/stage_runner.cpp

@@ -72,9 +72,12 @@ def draw(plt, runs, colors, out_dir, save):
         r["cycles"] = read_cycles(r["dir"])
         if r["cycles"]:
             with_cycles.append(r)
-    if not with_cycles:
+    if not with_cycles:  # no cyclic stage: the figures do not apply (stale ones of an earlier call removed)
         for name in FIGURE_NAMES:
-            skipped[name] = "no cyclic stage (no cycles.csv)"
+            for ext in ("png", "svg"):
+                stale = os.path.join(out_dir, f"{name}.{ext}")
+                if os.path.isfile(stale):
+                    os.remove(stale)
         return figures, skipped
 
     # Loops and stress path from the series.

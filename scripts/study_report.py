@@ -177,24 +177,6 @@ def qualitative(rows, csd, onset_step):
     return q_out
 
 
-def onset_with_rule(rows, csd_name, k):
-    """The onset as the runner defines it (the first window of the first run of k consecutive
-    windows with W2^P < 0, lab/instability.hpp), for any k, re-read from the series."""
-    run_start, run = None, 0
-    for r in rows:
-        if r["stage"] != csd_name or not (r.get("w2_window_steps", 0) > 0):
-            continue
-        if r["w2_particle_scale_J"] < 0:
-            if run == 0:
-                run_start = r
-            run += 1
-            if run == k:
-                return run_start
-        else:
-            run = 0
-    return None
-
-
 def through_origin_slope(points):
     """Least squares q = eta p through the origin."""
     sxx = sum(p * p for p, _ in points)
@@ -289,10 +271,17 @@ def main(argv):
             t["first_negative"] = state_of(rows, first["step"]) if first else None
             t["summary_onset"] = sustained  # as the run wrote it (contact stresses)
             t["qualitative"] = qualitative(rows, csd, sustained["step"] if sustained else None)
-            t["onset_by_rule"] = {}
-            for k in (1, 2, 3, 5):
-                r = onset_with_rule(rows, csd["name"], k)
-                t["onset_by_rule"][str(k)] = state_of(rows, r["step"]) if r else None
+            # The runner's onset report (lab/instability.hpp): the onset at every window of the
+            # convergence table, the macroscopic onsets, each read back at its row (walls, contacts,
+            # interior).
+            t["criterion"] = inst.get("criterion")
+            t["sustained_eta_uncertainty"] = inst.get("sustained_eta_uncertainty")
+            t["onset_by_window"] = [
+                {"window_kPa": c["window_kPa"],
+                 "sustained": state_of(rows, c["sustained"]["step"]) if c.get("sustained") else None}
+                for c in inst.get("convergence", [])]
+            for key in ("q_lost", "strain_rate_jump"):
+                t[key] = state_of(rows, inst[key]["step"]) if inst.get(key) else None
             inertial = [r["inertial_number"] for r in rows if math.isfinite(r.get("inertial_number", math.nan))]
             t["max_inertial_number"] = max(inertial) if inertial else math.nan
         tests.append(t)
@@ -361,7 +350,8 @@ def main(argv):
     if paper:
         L.append(f"\nPaper: e0 = {paper.get('e0', '–')}, Φ1−Φ3 = {paper.get('fabric_deviatoric', '–')} before shearing.\n")
     L.append("## CSD tests: start and onset of instability\n")
-    L.append("Onset: the first of three consecutive series windows with W2^P < 0 (Nicot et al. 2012). η = q/p'. "
+    L.append("Onset: the sustained W2^P onset of the runs' criterion (windows of a fall of p', a noise floor, a "
+             "sustained length of p'; docs/physics.md §6.2; Nicot et al. 2012). η = q/p'. "
              "Z = 2 N_c / N_p over all particles (the paper's definition); Z_m leaves out the rattlers (particles "
              "with fewer than two contacts).\n")
     L.append("| test | q held (kPa) | η_CSD walls | η_CSD paper | onset p' walls / contacts / interior (kPa) | "
@@ -397,17 +387,25 @@ def main(argv):
                  f"{q.get('axial_strain_min_minus_start', math.nan):.2e} | {q.get('csd_steps', '–')} | "
                  f"{q.get('a_n_peak_after_onset', '–')}, {q.get('a_n_end_below_peak', '–')} | "
                  f"{fmt(q.get('a_c_growth_after_onset'), 4)} |")
-    L.append("\n## The onset and the 'sustained' rule\n")
-    L.append("η at the onset (walls / contacts) when the onset is the first of k consecutive negative W2^P windows "
-             "(the runs use k = 3), re-read from each series.\n")
-    L.append("| test | k = 1 | k = 2 | k = 3 | k = 5 |")
-    L.append("|---|---|---|---|---|")
-    for t in tests:
-        cells = []
-        for k in ("1", "2", "3", "5"):
-            o = (t.get("onset_by_rule") or {}).get(k)
-            cells.append(f"{fmt(o['eta_walls'])} / {fmt(o['eta_contacts'])}" if o else "–")
-        L.append(f"| {t['name']} | " + " | ".join(cells) + " |")
+    L.append("\n## The onset against its window, and the macroscopic onsets\n")
+    crit = next((t["criterion"] for t in tests if t.get("criterion")), None)
+    if crit:
+        L.append(f"η (walls) of the sustained W2^P onset when the window is a fall of p' of w kPa, at the sustained "
+                 f"length of {fmt(crit['sustained_kPa'], 1)} kPa and the noise floor {crit['noise_floor']} "
+                 f"(docs/physics.md §6.2); the runs' criterion is w = {fmt(crit['window_kPa'], 1)} kPa, its "
+                 "uncertainty half the range of η over w/2, w and 2w. A window below the series' own fall of p' per row "
+                 "holds one row (noisier). Beside it the two macroscopic onsets of the same rows: q lost (below "
+                 "99.5 % of the held q, and still below after p' fell by the sustained length) and the axial strain "
+                 "rate at 10 × its value in the first window.\n")
+        windows = [c["window_kPa"] for c in next(t["onset_by_window"] for t in tests if t.get("onset_by_window"))]
+        L.append("| test | " + " | ".join(f"w = {fmt(w, 2)}" for w in windows) +
+                 " | ± | q lost | strain rate ×10 |")
+        L.append("|---|" + "---|" * len(windows) + "---|---|---|")
+        for t in tests:
+            cells = [fmt((c["sustained"] or {}).get("eta_walls")) for c in t.get("onset_by_window", [])]
+            L.append(f"| {t['name']} | " + " | ".join(cells) + f" | {fmt(t.get('sustained_eta_uncertainty'))} | "
+                     f"{fmt((t.get('q_lost') or {}).get('eta_walls'))} | "
+                     f"{fmt((t.get('strain_rate_jump') or {}).get('eta_walls'))} |")
     sensitivity = report_cfg.get("sensitivity", [])
     if sensitivity:
         L.append("\n## Sensitivity of the onset to what the paper leaves open\n")

@@ -80,10 +80,16 @@ void write_stage_state(BinaryWriter& w, const StageState& s) {
   w.pod(s.references.mean_stress); w.pod(s.references.confining_stress); w.pod(s.references.held_q);
   w.pod(s.references.mean_target);
   w.pod(s.last_strain); w.pod(s.last_time);
-  w.pod<std::int32_t>(s.calm_checks); w.pod<std::int32_t>(s.negative_windows);
+  w.pod<std::int32_t>(s.calm_checks);
   w.pod<std::uint8_t>(s.warned_inertia);
-  for (const StatePoint* p : {&s.start, &s.first_negative, &s.sustained, &s.run_start}) write_point(w, *p);
+  write_point(w, s.start);
   write_cycle_state(w, s.cycle);
+  w.pod<std::uint64_t>(s.onset_rows.size());
+  for (const OnsetRow& o : s.onset_rows) {
+    w.pod(o.mean_stress); w.pod(o.deviator_stress); w.pod(o.axial_strain); w.pod(o.time); w.pod(o.w2);
+    w.pod(o.w2_scale);
+    write_point(w, o.point);
+  }
 }
 
 StageState read_stage_state(BinaryReader& r) {
@@ -93,10 +99,18 @@ StageState read_stage_state(BinaryReader& r) {
   s.references.mean_stress = r.pod<double>(); s.references.confining_stress = r.pod<double>();
   s.references.held_q = r.pod<double>(); s.references.mean_target = r.pod<double>();
   s.last_strain = r.pod<double>(); s.last_time = r.pod<double>();
-  s.calm_checks = r.pod<std::int32_t>(); s.negative_windows = r.pod<std::int32_t>();
+  s.calm_checks = r.pod<std::int32_t>();
   s.warned_inertia = r.pod<std::uint8_t>() != 0;
-  for (StatePoint* p : {&s.start, &s.first_negative, &s.sustained, &s.run_start}) *p = read_point(r);
+  s.start = read_point(r);
   s.cycle = read_cycle_state(r);
+  const auto rows = r.pod<std::uint64_t>();
+  for (std::uint64_t k = 0; k < rows; ++k) {
+    OnsetRow o;
+    o.mean_stress = r.pod<double>(); o.deviator_stress = r.pod<double>(); o.axial_strain = r.pod<double>();
+    o.time = r.pod<double>(); o.w2 = r.pod<double>(); o.w2_scale = r.pod<double>();
+    o.point = read_point(r);
+    s.onset_rows.push_back(o);
+  }
   return s;
 }
 

@@ -18,7 +18,8 @@ namespace grainlab {
 // Version 3: the run id and the protocol's hash and text first (version 2, without them, is
 // still read).
 // Version 4: the run id and the wall-clock seconds moved to the run record beside the file.
-// Version 5: the stage runtime carries the cyclic law's state (lab/cyclic_law.hpp).
+// Version 5: the stage runtime carries the cyclic law's state (lab/cyclic_law.hpp) and its
+// series rows for the onset criteria (lab/instability.hpp) instead of the window counts.
 constexpr std::uint32_t kRunBlockVersion = 5;
 
 // The run record beside a checkpoint (step-N.state -> step-N.run.json): what is no function

@@ -337,6 +337,17 @@ ProtocolSpec load_protocol(const std::string& file) {
     t->require_positive("progress_seconds", p.run.progress_seconds);
     t->reject_unknown_keys();
   }
+  if (auto t = root.table("instability")) {
+    // The W2^P onset's windows (lab/instability.hpp, docs/physics.md §6.2).
+    OnsetCriterion& c = p.run.instability;
+    c.window = t->number("window_kPa", c.window / kPa) * kPa;
+    t->require_range("window_kPa", c.window / kPa, 0.0, 1e6, true, true);
+    c.sustained = t->number("sustained_kPa", c.sustained / kPa) * kPa;
+    t->require_range("sustained_kPa", c.sustained / kPa, 0.0, 1e6, true, true);
+    c.noise_floor = t->number("noise_floor", c.noise_floor);
+    t->require_range("noise_floor", c.noise_floor, 0.0, 1.0, false, true);
+    t->reject_unknown_keys();
+  }
   root.reject_unknown_keys();
   return p;
 }

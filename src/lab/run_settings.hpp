@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "engine/simulation.hpp"
+#include "lab/instability.hpp"
 
 namespace grainlab {
 
@@ -23,6 +24,7 @@ struct RunSettings {
   // Verlet skin / smallest diameter ([simulation] verlet_skin_factor; LAMMPS `neighbor`): a
   // fixed skin. Unset: the engine chooses it at each rebuild within kSkinFactorRange.
   std::optional<double> skin_factor;
+  OnsetCriterion instability;               // [instability]: the W2^P onset's windows (lab/instability.hpp)
 };
 
 // The range of the adaptive skin, as fractions of the smallest diameter (geometry/verlet_skin.hpp).

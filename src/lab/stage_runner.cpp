@@ -68,7 +68,11 @@ StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, co
   StageState state;
   if (resume) {
     state = *resume;
+    // The onset tracker from the rows the checkpoint saved: the same state as before the stop.
+    state.onset = OnsetTracker{settings_.instability};
+    for (const OnsetRow& row : state.onset_rows) state.onset.add(row);
   } else {
+    state.onset = OnsetTracker{settings_.instability};
     state.start_time = sim.time;
     state.start_step = sim.step;
     state.last_time = sim.time;
@@ -176,8 +180,11 @@ StageResult StageRunner::run_stage(const StageSpec& stage, std::size_t index, co
   // The state each stage ends in is always in the ParaView series.
   if (vtk_ && sim.step % settings_.vtk_every != 0) vtk_->write(sim);
   result.start = state.start;
-  result.first_negative = state.first_negative;
-  result.sustained = state.sustained;
+  result.first_negative = state.onset.first_negative;
+  result.sustained = state.onset.sustained;
+  if (stage.type != StageType::isotropic && stage.type != StageType::cyclic)
+    result.instability = instability_report(state.onset_rows, settings_.instability,
+                                            stage.type == StageType::csd ? state.references.held_q : 0.0);
   result.steps = sim.step - state.start_step;
   result.simulated_seconds = sim.time - state.start_time;
   result.wall_seconds = seconds_since(start);
@@ -215,8 +222,13 @@ void StageRunner::write_row(const StageSpec* stage, std::size_t index, StageStat
     state->warned_inertia = true;
   }
   // A cyclic stage's W2^P changes sign at every reversal: no onset is sought there.
-  if (window.steps > 0 && stage->type != StageType::cyclic)
-    track_instability(*state, window.work.particle_scale, record.point);
+  if (window.steps > 0 && stage->type != StageType::cyclic) {
+    const OnsetRow row{record.boundary_mean_stress, record.boundary_deviator_stress, record.stage_axial_strain,
+                       wing_.model().time,          window.work.particle_scale,      window.work.scale,
+                       record.point};
+    state->onset_rows.push_back(row);
+    state->onset.add(row);
+  }
 }
 
 void StageRunner::print_progress(const StageSpec& stage, const StageState& state, const StageSample& s,
@@ -269,18 +281,9 @@ int StageRunner::run_stages(const std::vector<StageSpec>& stages, const StageCon
 }
 
 nlohmann::json StageRunner::stage_json(const StageResult& r) const {
-  auto onset = [&](const StatePoint& o) {
-    if (!o.found) return nlohmann::json();
-    return nlohmann::json{{"time_s", o.time},       {"step", o.step},
-                          {"p_kPa", o.p / kPa},     {"q_kPa", o.q / kPa},
-                          {"eta", o.eta},           {"void_ratio", o.void_ratio},
-                          {"coordination", o.coordination}, {"axial_strain", o.axial_strain}};
-  };
   nlohmann::json j{{"name", r.name},
-                   {"start", onset(r.start)},
-                   {"instability", r.type == "isotropic" || r.type == "cyclic" ? nlohmann::json()
-                                                          : nlohmann::json{{"first_negative", onset(r.first_negative)},
-                                                                           {"sustained", onset(r.sustained)}}},
+                   {"start", state_point_json(r.start)},
+                   {"instability", r.instability},
                    {"type", r.type},
                    {"stop_reason", r.stop_reason},
                    {"steps", r.steps},

@@ -27,11 +27,12 @@ struct StageResult {
   std::uint64_t steps = 0;
   double wall_seconds = 0.0, simulated_seconds = 0.0;
   double held_q = 0.0;  // Pa, CSD
-  // At the stage start, and the instability onsets (docs/physics.md §6.2): the first window with
-  // W2^P < 0 and the first of 3 consecutive negative windows; values at the end of that window.
+  // At the stage start, and the instability onsets of the run's criterion (lab/instability.hpp,
+  // docs/physics.md §6.2): the first negative W2^P window and the sustained onset.
   StatePoint start, first_negative, sustained;
   nlohmann::json end;   // the wing's end-of-stage measures
   std::vector<nlohmann::json> cycles;  // cyclic stages: one row per cycle (lab/cyclic_law.hpp cycle_json)
+  nlohmann::json instability;          // shearing stages: the onset report (lab/instability.hpp); null otherwise
 };
 
 class StageRunner {

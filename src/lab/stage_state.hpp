@@ -3,17 +3,13 @@
 // references and the bookkeeping of its stop conditions and instability windows. Saved in
 // checkpoints field by field (lab/checkpoint.cpp), so that a resumed stage continues exactly.
 #include <cstdint>
+#include <vector>
 
+#include "lab/instability.hpp"
 #include "lab/stage_laws.hpp"
+#include "lab/state_point.hpp"
 
 namespace grainlab {
-
-// A specimen state worth reporting (stage start, instability onset), from contact stresses.
-struct StatePoint {
-  bool found = false;
-  double time = 0, p = 0, q = 0, eta = 0, void_ratio = 0, coordination = 0, axial_strain = 0;
-  std::uint64_t step = 0;
-};
 
 struct StageState {
   double start_time = 0;              // s, model time at the stage start
@@ -23,10 +19,14 @@ struct StageState {
   StageReferences references;
   double last_strain = 0, last_time = 0;  // stage axial strain and time at the last series row (strain rate)
   int calm_checks = 0;                // consecutive checks with every stress on target (equilibrium)
-  int negative_windows = 0;           // consecutive series windows with W2^P < 0
   bool warned_inertia = false;
   CycleState cycle;                   // the cyclic law's state (lab/cyclic_law.hpp)
-  StatePoint start, first_negative, sustained, run_start;
+  StatePoint start;
+  // The stage's series rows as the onset criteria read them (lab/instability.hpp), and the
+  // tracker of the run's criterion fed with them. Checkpoints save the rows; the tracker is
+  // rebuilt from them on resume (the same bits).
+  std::vector<OnsetRow> onset_rows;
+  OnsetTracker onset;
 };
 
 }  // namespace grainlab

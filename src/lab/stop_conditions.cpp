@@ -24,7 +24,7 @@ std::string stop_reason(const StageSpec& stage, StageState& state, const StageSa
                        *c.mean_stress_below_fraction, state.references.mean_stress / kPa,
                        1 - p / state.references.mean_stress, state.cycle.current.cycle);
   if (std::string law = stage_law_stop(stage, state.references, state.cycle, s.stage_time); !law.empty()) return law;
-  if (c.instability && state.sustained.found) return "instability (sustained negative W2^P)";
+  if (c.instability && state.onset.sustained.found) return "instability (sustained negative W2^P)";
   if (c.equilibrium) {
     state.calm_checks = s.stress_on_target ? state.calm_checks + 1 : 0;
     if (state.calm_checks >= 10 && unbalanced_force_ratio() < unbalanced_force_limit) return "equilibrium";

@@ -28,6 +28,9 @@ struct SeriesRecord {
   std::string csv;             // the row, columns as in series_header()
   StatePoint point;            // the specimen's state at the row (instability onsets)
   double inertial_number = 0;  // I = eps_dot d sqrt(rho / p') (MiDi 2004)
+  // The boundary's p' and q (the control stresses: walls, or the cell's contact stress), Pa,
+  // and the stage's axial strain: what the onset criteria measure windows by (lab/instability.hpp).
+  double boundary_mean_stress = 0, boundary_deviator_stress = 0, stage_axial_strain = 0;
 };
 
 // The second-order work over the window that ends at a row (none for the first row).

@@ -98,6 +98,7 @@ SecondOrderWork second_order_work(const WorkSnapshot& s0, const WorkSnapshot& s1
   });
   w.particle_scale = w.contact_term + w.particle_term;
   w.normalized = scale > 0 ? w.particle_scale / scale : 0.0;
+  w.scale = scale;
   w.negative_fraction = w.paired_contacts ? static_cast<double>(negative) / w.paired_contacts : 0.0;
   return w;
 }

@@ -30,7 +30,8 @@ WorkSnapshot take_work_snapshot(const Simulation& sim);
 struct SecondOrderWork {
   double contact_term = 0, particle_term = 0, wall_term = 0;  // J
   double particle_scale = 0;                                  // W2^P = contact + particle terms, J
-  double normalized = 0;                                      // W2^P / (sum |df||dl| + sum |df^p||dx^p|), in [-1, 1]
+  double normalized = 0;                                      // W2^P / scale, in [-1, 1]
+  double scale = 0;                                           // sum |df||dl| + sum |df^p||dx^p|, J
   double negative_fraction = 0;                               // fraction of paired contacts with df.dl < 0
   std::size_t paired_contacts = 0;
 };

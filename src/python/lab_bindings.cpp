@@ -140,6 +140,7 @@ py::dict stage_result(const StageResult& r) {
   d["start"] = state_point(r.start);
   d["first_negative"] = state_point(r.first_negative);
   d["sustained"] = state_point(r.sustained);
+  d["instability"] = json_to_python(r.instability);  // the onset report of summary.json (lab/instability.hpp)
   d["end"] = json_to_python(r.end);
   return d;
 }

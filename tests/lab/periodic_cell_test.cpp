@@ -173,11 +173,17 @@ axial_strain = 0.006
   // W2^P in the cell (docs/physics.md §13.4): positive while the specimen hardens; the first
   // negative window, if any, comes near the peak (q above 100 kPa here, the peak about 140 kPa).
   // Position differences taken without the minimum image turn it negative far earlier.
-  std::ifstream in(temp_dir() + "/drained/summary.json");
-  const nlohmann::json first = nlohmann::json::parse(in).at("stages").at(0).at("instability").at("first_negative");
-  const double q_first = first.is_null() ? q_end : first.at("q_kPa").get<double>();
+  // (The series' own windows, one a row: the onset criterion measures windows by a fall of p',
+  // which a drained stage does not have.)
+  double q_first = q_end;
+  for (const Row& r : rows)
+    if (number(r, "w2_window_steps") > 0 && number(r, "w2_particle_scale_J") < 0) {
+      q_first = number(r, "q_contacts_kPa");
+      break;
+    }
   std::printf("  first window with W2^P < 0 at q = %.1f kPa (expected above 100 kPa)\n", q_first);
   EXPECT_GT(q_first, 100.0);
+  EXPECT_GT(q_end, 100.0);  // the hardening reached the range where the check means something
 }
 
 TEST_F(PeriodicCell, ServoIsStableForDenseAndLooseSpecimens) {
@@ -465,4 +471,36 @@ TEST_F(PeriodicCell, AnAbsurdStrainRateIsReportedAsABlowUpWithItsStageAndStep) {
       EXPECT_NE(what.find("the simulation blew up in stage 'crush' at step "), std::string::npos) << what;
     }
   }
+}
+
+// A specimen at rest is never flagged unstable (docs/physics.md §6.2): sheared to q = 100 kPa, then
+// held by a CSD stage whose p' ramp (1 kPa/s) moves p' by 2e-4 kPa in its 3,000 steps. Its rows'
+// W2^P are round-off of either sign; no W2^P window (a 2 kPa fall of p') closes, so neither onset
+// exists (the rule of 3 consecutive negative 250-step windows flagged such a stage).
+TEST_F(PeriodicCell, ASpecimenAtRestIsNeverFlaggedUnstable) {
+  const auto rows = run("at-rest", R"(
+[[stages]]
+name = "shear"
+type = "drained"
+axial_strain_rate = 20.0
+[stages.stop]
+q_kPa = 100.0
+[[stages]]
+name = "rest"
+type = "csd"
+csd_mode = "mean_stress_ramp"
+mean_stress_rate_kPa_s = 1.0
+[stages.stop]
+max_steps = 3000
+)", "rest");
+  ASSERT_GE(rows.size(), 10u);
+  int negative = 0;
+  for (const Row& r : rows) negative += number(r, "w2_particle_scale_J") < 0;
+  std::ifstream in(temp_dir() + "/at-rest/summary.json");
+  const nlohmann::json inst = nlohmann::json::parse(in).at("stages").at(1).at("instability");
+  std::printf("  at rest: %d of %zu rows with W2^P < 0; first_negative %s, sustained %s (expected null)\n", negative,
+              rows.size(), inst.at("first_negative").dump().c_str(), inst.at("sustained").dump().c_str());
+  EXPECT_TRUE(inst.at("first_negative").is_null());
+  EXPECT_TRUE(inst.at("sustained").is_null());
+  EXPECT_TRUE(inst.at("q_lost").is_null());
 }

@@ -181,7 +181,7 @@ TEST(StopConditions, EachConditionInItsOrderOfPrecedence) {
   s.csd_mode = CsdMode::mean_stress_ramp;
   StageState state;
   state.references = stage_references(s, kAxial, kLateral);  // held q = 150 kPa
-  state.sustained.found = true;
+  state.onset.sustained.found = true;
   state.calm_checks = 100;
   StageSample sample;
   sample.deviator_stress = 100e3;      // >= q_at_least 90 kPa and < 0.8 * 150 kPa
@@ -323,36 +323,98 @@ TEST(StopConditions, ProgressTowardsTheNearestMeasurableCondition) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Instability windows (docs/physics.md §6.2).
+// Instability onsets (lab/instability.hpp, docs/physics.md §6.2), on synthetic rows: p' falls by
+// 0.5 kPa a row from 200 kPa; W2^P is +1 J a row (work scale 10 J) down to p' = 180 kPa, then
+// -1 J. The criterion's windows (2 kPa) are four rows each.
 
-TEST(Instability, FirstNegativeWindowAndFirstOfThreeConsecutiveNegativeWindows) {
-  ASSERT_EQ(kSustainedWindows, 3);
-  // W2^P of successive windows; the point of window k carries step k.
-  const double work[] = {+1, -1, +1, -1, -1, +2, 0, -1, -1, -1, -1, +1, -1, -1, -1};
-  //                      0   1   2   3   4   5  6   7   8   9  10  11  12  13  14
-  StageState state;
-  int negative_windows_after[15];
-  for (int k = 0; k < 15; ++k) {
-    StatePoint point;
-    point.found = true;
-    point.step = static_cast<std::uint64_t>(k);
-    track_instability(state, work[k], point);
-    negative_windows_after[k] = state.negative_windows;
-    if (k == 8) {
-      EXPECT_FALSE(state.sustained.found) << "two negative windows in a row are not sustained";
-    }
-    if (k == 9) {
-      EXPECT_TRUE(state.sustained.found) << "the third consecutive negative window";
-    }
+namespace {
+
+constexpr double kStep = 0.5e3;  // Pa of p' a row
+
+std::vector<OnsetRow> csd_rows(double transition_p, double negative_w2, std::size_t rows = 80) {
+  std::vector<OnsetRow> out;
+  for (std::size_t k = 0; k < rows; ++k) {
+    OnsetRow r;
+    r.mean_stress = 200e3 - kStep * k;
+    r.deviator_stress = 150e3;
+    r.time = 1e-4 * k;
+    r.axial_strain = 1e-7 * k;
+    r.w2 = r.mean_stress >= transition_p ? 1.0 : negative_w2;
+    r.w2_scale = 10.0;
+    r.point.found = true, r.point.step = k, r.point.p = r.mean_stress, r.point.eta = 0.75;
+    out.push_back(r);
   }
-  ASSERT_TRUE(state.first_negative.found);
-  EXPECT_EQ(state.first_negative.step, 1u);  // the first negative window
-  ASSERT_TRUE(state.sustained.found);
-  EXPECT_EQ(state.sustained.step, 7u);  // the first of the run 7, 8, 9 (runs 1 and 3-4 were too short)
-  // A positive or zero window resets the count; the first sustained onset is kept.
-  EXPECT_EQ(negative_windows_after[5], 0);
-  EXPECT_EQ(negative_windows_after[6], 0);
-  EXPECT_EQ(negative_windows_after[10], 4);
-  EXPECT_EQ(negative_windows_after[11], 0);
-  EXPECT_EQ(negative_windows_after[14], 3);
+  return out;
+}
+
+OnsetTracker track(const std::vector<OnsetRow>& rows, OnsetCriterion c = {}) {
+  OnsetTracker t{c};
+  for (const OnsetRow& r : rows) t.add(r);
+  return t;
+}
+
+}  // namespace
+
+TEST(Instability, WindowsAreFallsOfPAndTheSustainedOnsetIsTheStartOfANegativeRun) {
+  const OnsetTracker t = track(csd_rows(180e3, -1.0));
+  ASSERT_TRUE(t.first_negative.found);
+  ASSERT_TRUE(t.sustained.found);
+  // The window from 180 to 178 kPa is the first negative one (rows 41-44 after the opening row
+  // 40): both onsets at its end, row 44 (p' = 178 kPa); sustained once p' fell by 10 kPa from 180.
+  EXPECT_EQ(t.first_negative.step, 44u);
+  EXPECT_EQ(t.sustained.step, 44u);
+  // One positive window inside the run breaks it: the sustained onset moves past it.
+  std::vector<OnsetRow> broken = csd_rows(180e3, -1.0);
+  for (std::size_t k = 49; k <= 52; ++k) broken[k].w2 = +1.0;  // the window 176 -> 174 kPa
+  const OnsetTracker b = track(broken);
+  EXPECT_EQ(b.first_negative.step, 44u);
+  ASSERT_TRUE(b.sustained.found);
+  EXPECT_EQ(b.sustained.step, 56u);  // the next run starts with the window 174 -> 172 kPa
+}
+
+TEST(Instability, NoOnsetAtRestNorBelowTheNoiseFloor) {
+  // At rest: p' does not fall, no window closes, however negative W2^P is.
+  std::vector<OnsetRow> rest = csd_rows(1e9, -1.0);
+  for (OnsetRow& r : rest) r.mean_stress = 150e3 + (r.point.step % 2 ? 1.0 : -1.0);  // +-1 Pa of servo noise
+  EXPECT_FALSE(track(rest).first_negative.found);
+  // W2^P of -1e-15 J against a work scale of 10 J: below the floor (1e-3 of the scale).
+  const OnsetTracker noise = track(csd_rows(180e3, -1e-15));
+  EXPECT_FALSE(noise.first_negative.found);
+  OnsetCriterion no_floor;
+  no_floor.noise_floor = 0.0;
+  EXPECT_TRUE(track(csd_rows(180e3, -1e-15), no_floor).sustained.found);  // the floor made the difference
+}
+
+TEST(Instability, TheOnsetConvergesToTheSignChangeAsTheWindowShrinks) {
+  const std::vector<OnsetRow> rows = csd_rows(180.25e3, -1.0);  // the sign changes between two rows
+  for (const double window : {4e3, 2e3, 1e3, 0.5e3}) {
+    OnsetCriterion c;
+    c.window = window;
+    const OnsetTracker t = track(rows, c);
+    ASSERT_TRUE(t.sustained.found) << window;
+    // The end of the first negative window lies within one window (and one row) below 180.25 kPa.
+    EXPECT_LE(180.25e3 - t.sustained.p, window + kStep) << window;
+    EXPECT_GE(180.25e3 - t.sustained.p, 0.0) << window;
+  }
+}
+
+TEST(Instability, TheReportHoldsTheConvergenceAndTheMacroscopicOnsets) {
+  std::vector<OnsetRow> rows = csd_rows(180e3, -1.0);
+  for (OnsetRow& r : rows) {
+    if (r.mean_stress <= 185e3) r.deviator_stress = 149e3;   // q lost below 99.5 % of 150 kPa from 185 kPa on
+    if (r.mean_stress <= 175e3) r.axial_strain = 1e-7 * 50 + 2e-6 * (r.point.step - 50.0);  // 20 x the rate
+  }
+  const nlohmann::json report = instability_report(rows, OnsetCriterion{}, 150e3);
+  EXPECT_EQ(report.at("criterion").at("window_kPa").get<double>(), 2.0);
+  EXPECT_EQ(report.at("sustained").at("step").get<int>(), 44);
+  ASSERT_EQ(report.at("convergence").size(), 5u);
+  EXPECT_EQ(report.at("convergence").at(2).at("window_kPa").get<double>(), 2.0);
+  EXPECT_EQ(report.at("convergence").at(2).at("sustained"), report.at("sustained"));
+  EXPECT_EQ(report.at("q_lost").at("step").get<int>(), 30);  // p' = 185 kPa, below until the end
+  // The rate of each 2 kPa window against the first's: the window ending at row 52 (174 kPa) holds
+  // two faster rows, (2 x 1e-7 + 2 x 2e-6) / (4 x 1e-7) = 10.5 x the first's.
+  EXPECT_EQ(report.at("strain_rate_jump").at("step").get<int>(), 52);
+  EXPECT_DOUBLE_EQ(report.at("sustained_eta_uncertainty").get<double>(), 0.0);  // eta is 0.75 at every row
+  // Without a held q (a drained stage), no q lost.
+  EXPECT_TRUE(instability_report(rows, OnsetCriterion{}, 0.0).at("q_lost").is_null());
 }

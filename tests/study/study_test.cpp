@@ -102,8 +102,14 @@ TEST(Study, RunsJobsSideBySideAndTheReportHoldsTheJobsNumbers) {
                   t["name"].get<std::string>().c_str(), p, q, t["onset"]["eta_contacts"].get<double>(),
                   t["onset"]["eta_walls"].get<double>(), t["onset"]["eta_interior"].get<double>());
     }
-    // The report re-reads the onset from the series with the runner's rule (k = 3): the same row.
-    EXPECT_EQ(t["onset_by_rule"]["3"], t["onset"]);
+    // The convergence table's entry at the runs' own window is the onset (the same row).
+    int at_the_window = 0;
+    for (const auto& c : t["onset_by_window"]) {
+      if (c["window_kPa"] != t["criterion"]["window_kPa"]) continue;
+      EXPECT_EQ(c["sustained"], t["onset"]);
+      ++at_the_window;
+    }
+    EXPECT_EQ(at_the_window, 1);
     // The held q is the test's q as the drained stage reached it (stop at q >= q_kPa).
     EXPECT_GE(csd["held_q_kPa"].get<double>(), t["held_q_kPa"].get<double>());
   }

@@ -106,6 +106,8 @@ SeriesRecord PeriodicCellWing::series_row(const StageSpec* stage, std::size_t st
   last_row_ = m;
   record.point = state_point(m);
   record.inertial_number = inertial_number;
+  record.boundary_mean_stress = m.contacts.mean, record.boundary_deviator_stress = m.contacts.deviator;
+  record.stage_axial_strain = stage_axial_strain;
   const Vec3& l0 = lab.reference_length;
   const double ea = 1.0 - m.length.z / l0.z;  // compression +
   const double ex = 1.0 - m.length.x / l0.x, ey = 1.0 - m.length.y / l0.y;

@@ -116,6 +116,8 @@ SeriesRecord TriaxialWing::series_row(const StageSpec* stage, std::size_t stage_
   last_row_ = m;
   record.point = state_point(m);
   record.inertial_number = inertial_number;
+  record.boundary_mean_stress = m.walls.mean, record.boundary_deviator_stress = m.walls.deviator;
+  record.stage_axial_strain = stage_axial_strain;
   const double ea = 1.0 - m.height / lab.reference_height;   // (H0 - H)/H0, compression +
   const double er = 1.0 - m.radius / lab.reference_radius;   // (R0 - R)/R0
   const double ev = 1.0 - (m.height * m.radius * m.radius) /
