@@ -291,7 +291,8 @@ endif()
 # relative to the installed binary), and the manual page in PREFIX/share/man/man1.
 include(GNUInstallDirs)
 install(TARGETS grainlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(FILES scripts/plot_run.py scripts/study_report.py scripts/report_comparison.py scripts/report_costs.py
+install(FILES scripts/plot_run.py scripts/plot_cycles.py scripts/study_report.py scripts/cyclic_report.py
+              scripts/report_comparison.py scripts/report_costs.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/grainlab/scripts)
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/grainlab/examples)
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/grainlab/docs)

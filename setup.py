@@ -59,7 +59,8 @@ def tree(source, destination):
     return out
 
 
-SCRIPTS = ["plot_run.py", "study_report.py", "report_comparison.py", "report_costs.py"]
+SCRIPTS = ["plot_run.py", "plot_cycles.py", "study_report.py", "report_comparison.py", "report_costs.py",
+           "cyclic_report.py"]
 
 setup(
     version=version(),

@@ -29,6 +29,9 @@ grep -q '^commit: ' version.txt && grep -q '^compiler: ' version.txt && grep -q 
 share="$(dirname "$grainlab")/../share"
 [ -s "$share/man/man1/grainlab.1" ] || fail "no manual page in $share/man/man1"
 [ -d "$share/grainlab/examples" ] && [ -d "$share/grainlab/docs" ] || fail "no examples or docs in $share/grainlab"
+# Every script the installed ones import is installed beside them.
+/usr/bin/python3 -c "import sys; sys.path.insert(0, sys.argv[1]); import plot_run, study_report" \
+  "$share/grainlab/scripts" || fail "an installed script imports one that is not installed"
 
 cat > tiny.toml <<'EOF'
 [specimen]

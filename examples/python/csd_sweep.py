@@ -3,8 +3,8 @@
 
 Prepares a small specimen once (isotropic consolidation to p'0 = 200 kPa), then branches from its
 saved state: drained shearing to each q, and a constant-shear-drained (CSD) stage with that q held
-while p' is ramped down, stopped at the sustained instability onset (W2^P negative for three
-series windows, docs/physics.md §6.2). Draws the onset stress ratio eta = q/p' against q.
+while p' is ramped down, stopped at the sustained instability onset (W2^P windows negative over a
+10 kPa fall of p', docs/physics.md §6.2). Draws the onset stress ratio eta = q/p' against q.
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/csd_sweep.py -o runs/csd-sweep
 

@@ -308,6 +308,11 @@ ProtocolSpec load_protocol(const std::string& file) {
     read_boundary(*t);
     t->reject_unknown_keys();
   }
+  // A periodic cell has no walls: a [wall_material] there would be read and never used.
+  if (p.boundary == Boundary::periodic && root.has("wall_material"))
+    root.fail("wall_material", "a periodic cell (boundary = \"periodic\") has no walls: [wall_material] would be "
+                               "ignored; remove it (in a study, give it to the cylinder specimens alone: "
+                               "[specimens.protocol.wall_material])");
   std::size_t index = 0;
   auto stage_tables = root.tables("stages");
   for (auto& st : stage_tables) p.stages.push_back(read_stage(st, index++, max_stress));

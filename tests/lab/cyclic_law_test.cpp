@@ -208,6 +208,11 @@ double_amplitude_axial_strain = 0.05
     std::printf("  refused: %s\n", why.c_str());
     EXPECT_NE(why.find(c.words), std::string::npos) << c.text << "\n -> " << why;
   }
+  // A periodic cell has no walls: its [wall_material] is refused, not ignored.
+  const std::string walls = refusal(base + "q_amplitude_kPa = 40.0\n[stages.stop]\ncycles = 3\n[wall_material]\n"
+                                           "friction = 0.2\n");
+  EXPECT_NE(walls.find("key 'wall_material': a periodic cell (boundary = \"periodic\") has no walls"),
+            std::string::npos) << walls;
   // A key of cycles in a stage without them.
   const std::string dir2 = grainlab::test::temp_folder("grainlab-cyclic-reader");
   const std::string file = grainlab::test::write_file(
