@@ -25,7 +25,9 @@
 #include "io/figures.hpp"
 #include "lab/protocol.hpp"
 #include "lab/run/protocol_run.hpp"
+#include "support/csv_rows.hpp"
 #include "support/files.hpp"
+#include "support/interrupted_run.hpp"
 #include "support/tiny_specimen.hpp"
 #include "util/interrupt.hpp"
 
@@ -35,25 +37,9 @@ namespace {
 
 std::string dir() { return grainlab::test::temp_folder("grainlab-cyclic-tests"); }
 
-using Row = std::map<std::string, std::string>;
-std::vector<Row> read_csv(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream h(line);
-  for (std::string name; std::getline(h, name, ',');) header.push_back(name);
-  std::vector<Row> rows;
-  while (std::getline(in, line)) {
-    std::stringstream fields(line);
-    Row row;
-    std::size_t k = 0;
-    for (std::string value; std::getline(fields, value, ',') && k < header.size(); ++k) row[header[k]] = value;
-    rows.push_back(row);
-  }
-  return rows;
-}
-double number(const Row& r, const std::string& key) { return std::stod(r.at(key)); }
+using Row = grainlab::test::CsvRow;
+using grainlab::test::number;
+const auto& read_csv = grainlab::test::read_csv_rows;
 
 // Runs a protocol; returns its run directory.
 std::string run(const std::string& name, const std::string& text) {
@@ -202,18 +188,8 @@ TEST(CyclicStage, AKillInMidCycleResumesBitIdentical) {
   const std::string text = start(state, "periodic") + "[output]\nevery = 250\ncheckpoint_every = 1000\n" + kUndrainedCycles;
   const std::string whole = run("cycles-whole", text);
   const std::string file = grainlab::test::write_file(dir(), "cycles-cut.toml", text);
-  {
-    TriaxialTest cut(load_protocol(file), dir() + "/cycles-cut");
-    cut.quiet = true;
-    cut.overwrite = true;
-    // A SIGINT inside the second cycle (the first closes about 3,940 steps into the stage).
-    cut.set_stage_observer([](std::uint64_t) {
-      interrupt_signal().store(SIGINT);
-      return false;
-    }, 5300);
-    EXPECT_THROW(cut.run(), Interrupted);
-    interrupt_signal().store(0);
-  }
+  // A SIGINT inside the second cycle (the first closes about 3,940 steps into the stage).
+  grainlab::test::run_interrupted_after(file, dir() + "/cycles-cut", 5300);
   const std::string cut_cycles = grainlab::test::read_file(dir() + "/cycles-cut/cycles.csv");
   EXPECT_EQ(TriaxialTest::resume(dir() + "/cycles-cut", true), 0);
   const std::string whole_cycles = grainlab::test::read_file(whole + "/cycles.csv");

@@ -31,7 +31,9 @@
 #include "io/toml_reader.hpp"
 #include "lab/protocol.hpp"
 #include "lab/run/protocol_run.hpp"
+#include "support/csv_rows.hpp"
 #include "support/files.hpp"
+#include "support/interrupted_run.hpp"
 #include "util/interrupt.hpp"
 
 using namespace grainlab;
@@ -62,26 +64,9 @@ max_strain_rate = 100.0
 every = 250
 )";
 
-using Row = std::map<std::string, std::string>;
-
-std::vector<Row> read_series(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream h(line);
-  for (std::string name; std::getline(h, name, ',');) header.push_back(name);
-  std::vector<Row> rows;
-  while (std::getline(in, line)) {
-    std::stringstream fields(line);
-    Row row;
-    std::size_t k = 0;
-    for (std::string value; std::getline(fields, value, ',') && k < header.size(); ++k) row[header[k]] = value;
-    rows.push_back(row);
-  }
-  return rows;
-}
-double number(const Row& r, const std::string& key) { return std::stod(r.at(key)); }
+using Row = grainlab::test::CsvRow;
+using grainlab::test::number;
+const auto& read_series = grainlab::test::read_csv_rows;
 
 class PeriodicCell : public ::testing::Test {
  protected:
@@ -343,18 +328,8 @@ checkpoint_every = 1000
     whole.overwrite = true;
     whole.run();
   }
-  {
-    TriaxialTest cut(load_protocol(file), temp_dir() + "/cut");
-    cut.quiet = true;
-    cut.overwrite = true;
-    // A SIGINT in the middle of the stage: the runner finishes the step, writes a checkpoint and stops.
-    cut.set_stage_observer([](std::uint64_t) {
-      interrupt_signal().store(SIGINT);
-      return false;
-    }, 3100);
-    EXPECT_THROW(cut.run(), Interrupted);
-    interrupt_signal().store(0);
-  }
+  // A SIGINT in the middle of the stage: the runner finishes the step, writes a checkpoint and stops.
+  grainlab::test::run_interrupted_after(file, temp_dir() + "/cut", 3100);
   const std::string cut_series = grainlab::test::read_file(temp_dir() + "/cut/series.csv");
   EXPECT_EQ(TriaxialTest::resume(temp_dir() + "/cut", true), 0);
   const std::string whole = grainlab::test::read_file(temp_dir() + "/whole/series.csv");
