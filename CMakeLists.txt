@@ -124,6 +124,7 @@ add_library(grainlab_lab
   src/lab/stage_laws.cpp
   src/lab/cyclic_law.cpp
   src/lab/instability.cpp
+  src/lab/series_columns.cpp
   src/lab/stop_conditions.cpp
   src/lab/checkpoint.cpp
   src/lab/stage_runner.cpp

@@ -14,14 +14,17 @@ namespace {
 
 constexpr double kPa = 1e3;
 
-constexpr const char* kSeriesHeader =
-    "time_s,step,stage,stage_index,axial_strain,lateral_strain_x,lateral_strain_y,volumetric_strain,stage_axial_strain,"
-    "void_ratio,length_x_m,length_y_m,length_z_m,"
-    "sxx_contacts_kPa,syy_contacts_kPa,szz_contacts_kPa,sxy_contacts_kPa,sxz_contacts_kPa,syz_contacts_kPa,"
-    "p_contacts_kPa,q_contacts_kPa,eta_contacts,velocity_gradient_x_per_s,velocity_gradient_y_per_s,"
-    "velocity_gradient_z_per_s,unbalanced_force_ratio,kinetic_energy_J,time_step_s,inertial_number,coordination,"
-    "particle_contacts,coordination_mechanical,fabric_deviatoric,a_c,a_c_invariant,a_n,a_t,d2W_macro_Pa,dq_dp,"
-    "w2_particle_scale_J,w2_normalized,w2_negative_fraction,w2_contact_term_J,w2_particle_term_J,w2_window_steps";
+// The cell's own columns (lab/series_columns.hpp holds the shared ones).
+using F = ColumnFormat;
+const SeriesColumn kLateralStrainX{"lateral_strain_x", "-", F::scientific9, "1 - L_x/L_x0, compression +"};
+const SeriesColumn kLateralStrainY{"lateral_strain_y", "-", F::scientific9, "1 - L_y/L_y0, compression +"};
+const SeriesColumn kLengthX{"length_x_m", "m", F::scientific9, "cell edge L_x"};
+const SeriesColumn kLengthY{"length_y_m", "m", F::scientific9, "cell edge L_y"};
+const SeriesColumn kLengthZ{"length_z_m", "m", F::scientific9, "cell edge L_z (axial)"};
+const SeriesColumn kGradientX{"velocity_gradient_x_per_s", "1/s", F::scientific6,
+                              "the cell's velocity gradient L_xx (extension +; physics §13.1)"};
+const SeriesColumn kGradientY{"velocity_gradient_y_per_s", "1/s", F::scientific6, "L_yy"};
+const SeriesColumn kGradientZ{"velocity_gradient_z_per_s", "1/s", F::scientific6, "L_zz"};
 
 double eta_of(const StressInvariants& i) { return i.mean != 0 ? i.deviator / i.mean : 0.0; }
 
@@ -74,7 +77,20 @@ StageSample PeriodicCellWing::sample(const StageSpec&, const StageState& state, 
   return out;
 }
 
-std::string PeriodicCellWing::series_header() const { return kSeriesHeader; }
+const SeriesColumns& cell_series_columns() {
+  namespace c = series;
+  static const SeriesColumns columns = {
+      &c::time, &c::step, &c::stage, &c::stage_index, &c::axial_strain, &kLateralStrainX, &kLateralStrainY,
+      &c::volumetric_strain, &c::stage_axial_strain, &c::void_ratio, &kLengthX, &kLengthY, &kLengthZ, &c::sxx, &c::syy,
+      &c::szz, &c::sxy, &c::sxz, &c::syz, &c::p_contacts, &c::q_contacts, &c::eta_contacts, &kGradientX, &kGradientY,
+      &kGradientZ, &c::unbalanced_force_ratio, &c::kinetic_energy, &c::time_step, &c::inertial_number,
+      &c::coordination, &c::particle_contacts, &c::coordination_mechanical, &c::fabric_deviatoric, &c::a_c,
+      &c::a_c_invariant, &c::a_n, &c::a_t, &c::d2w_macro, &c::dq_dp, &c::w2_particle_scale, &c::w2_normalized,
+      &c::w2_negative_fraction, &c::w2_contact_term, &c::w2_particle_term, &c::w2_window_steps};
+  return columns;
+}
+
+std::string PeriodicCellWing::series_header() const { return series_header_of(cell_series_columns()); }
 
 SeriesRecord PeriodicCellWing::series_row(const StageSpec* stage, std::size_t stage_index, StageState* state,
                                           const WorkWindow& window) {
@@ -114,21 +130,27 @@ SeriesRecord PeriodicCellWing::series_row(const StageSpec* stage, std::size_t st
   const double ev = 1.0 - m.volume / (l0.x * l0.y * l0.z);
   const auto& s = m.stress_contacts;
   const Vec3& gradient = sim.settings.periodic->velocity_gradient;
-  record.csv = fmt::format(
-      "{:.9e},{},{},{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.6f},{:.9e},{:.9e},{:.9e},"
-      "{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6e},{:.6e},{:.6e},",
-      sim.time, sim.step, stage ? stage->name : std::string("start"), stage_index, ea, ex, ey, ev, stage_axial_strain,
-      m.void_ratio, m.length.x, m.length.y, m.length.z, s(0, 0) / kPa, s(1, 1) / kPa, s(2, 2) / kPa, s(0, 1) / kPa,
-      s(0, 2) / kPa, s(1, 2) / kPa, m.contacts.mean / kPa, m.contacts.deviator / kPa, eta_of(m.contacts), gradient.x,
-      gradient.y, gradient.z) +
-               fmt::format("{:.6e},{:.6e},{:.6e},{:.6e},{:.5f},{},{:.5f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6e},{:.6e}",
-                           m.unbalanced_force_ratio, m.kinetic_energy, sim.settings.time_step, inertial_number,
-                           m.coordination, m.particle_contacts, coordination.z_mechanical,
-                           anisotropy.fabric_deviatoric, anisotropy.a_c_paper, anisotropy.a_c, anisotropy.a_n,
-                           anisotropy.a_t, macro_work, dq_dp) +
-               fmt::format(",{:.6e},{:.6e},{:.6f},{:.6e},{:.6e},{}", window.work.particle_scale,
-                           window.work.normalized, window.work.negative_fraction, window.work.contact_term,
-                           window.work.particle_term, window.valid ? window.steps : 0);
+  namespace c = series;
+  SeriesRowWriter w(cell_series_columns());
+  w.put(c::time, sim.time).put(c::step, sim.step).put(c::stage, stage ? stage->name : std::string("start"));
+  w.put(c::stage_index, std::uint64_t{stage_index}).put(c::axial_strain, ea).put(kLateralStrainX, ex);
+  w.put(kLateralStrainY, ey).put(c::volumetric_strain, ev).put(c::stage_axial_strain, stage_axial_strain);
+  w.put(c::void_ratio, m.void_ratio).put(kLengthX, m.length.x).put(kLengthY, m.length.y).put(kLengthZ, m.length.z);
+  w.put(c::sxx, s(0, 0) / kPa).put(c::syy, s(1, 1) / kPa).put(c::szz, s(2, 2) / kPa).put(c::sxy, s(0, 1) / kPa);
+  w.put(c::sxz, s(0, 2) / kPa).put(c::syz, s(1, 2) / kPa).put(c::p_contacts, m.contacts.mean / kPa);
+  w.put(c::q_contacts, m.contacts.deviator / kPa).put(c::eta_contacts, eta_of(m.contacts));
+  w.put(kGradientX, gradient.x).put(kGradientY, gradient.y).put(kGradientZ, gradient.z);
+  w.put(c::unbalanced_force_ratio, m.unbalanced_force_ratio).put(c::kinetic_energy, m.kinetic_energy);
+  w.put(c::time_step, sim.settings.time_step).put(c::inertial_number, inertial_number);
+  w.put(c::coordination, m.coordination).put(c::particle_contacts, std::uint64_t{m.particle_contacts});
+  w.put(c::coordination_mechanical, coordination.z_mechanical).put(c::fabric_deviatoric, anisotropy.fabric_deviatoric);
+  w.put(c::a_c, anisotropy.a_c_paper).put(c::a_c_invariant, anisotropy.a_c).put(c::a_n, anisotropy.a_n);
+  w.put(c::a_t, anisotropy.a_t).put(c::d2w_macro, macro_work).put(c::dq_dp, dq_dp);
+  w.put(c::w2_particle_scale, window.work.particle_scale).put(c::w2_normalized, window.work.normalized);
+  w.put(c::w2_negative_fraction, window.work.negative_fraction).put(c::w2_contact_term, window.work.contact_term);
+  w.put(c::w2_particle_term, window.work.particle_term);
+  w.put(c::w2_window_steps, window.valid ? window.steps : std::uint64_t{0});
+  record.csv = w.finish();
   return record;
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "lab/periodic/cell_measures.hpp"
+#include "lab/series_columns.hpp"
 #include "lab/test_wing.hpp"
 #include "lab/protocol.hpp"
 
@@ -20,6 +21,9 @@ struct CellLabState {
   double grain_friction = 0.3;                  // test friction of the grains
   std::uint64_t random_state = 0;
 };
+
+// The periodic cell's series.csv columns, in their order (lab/series_columns.hpp).
+const SeriesColumns& cell_series_columns();
 
 class PeriodicCellWing final : public TestWing {
  public:

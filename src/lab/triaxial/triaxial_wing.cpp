@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "lab/triaxial/cell_drive.hpp"
+#include "lab/series_columns.hpp"
 #include "measure/anisotropy.hpp"
 
 namespace grainlab {
@@ -13,16 +14,29 @@ namespace {
 
 constexpr double kPa = 1e3;
 
-constexpr const char* kSeriesHeader =
-             "time_s,step,stage,stage_index,axial_strain,radial_strain,volumetric_strain,stage_axial_strain,"
-             "void_ratio,void_ratio_interior,height_m,radius_m,"
-             "sxx_contacts_kPa,syy_contacts_kPa,szz_contacts_kPa,sxy_contacts_kPa,sxz_contacts_kPa,syz_contacts_kPa,"
-             "p_contacts_kPa,q_contacts_kPa,eta_contacts,p_all_contacts_kPa,q_all_contacts_kPa,"
-             "sigma_axial_top_kPa,sigma_axial_bottom_kPa,sigma_radial_kPa,p_walls_kPa,q_walls_kPa,eta_walls,"
-             "unbalanced_force_ratio,kinetic_energy_J,time_step_s,inertial_number,coordination,"
-             "particle_contacts,wall_contacts,coordination_mechanical,fabric_deviatoric,a_c,a_c_invariant,a_n,a_t,"
-             "w2_particle_scale_J,w2_normalized,w2_negative_fraction,w2_contact_term_J,w2_particle_term_J,"
-             "w2_wall_term_J,d2W_macro_Pa,dq_dp,w2_window_steps,p_interior_kPa,q_interior_kPa,eta_interior";
+// The cylinder's own columns (lab/series_columns.hpp holds the shared ones).
+using F = ColumnFormat;
+const SeriesColumn kRadialStrain{"radial_strain", "-", F::scientific9, "(R0 - R)/R0 of the lateral wall, compression +"};
+const SeriesColumn kVoidRatioInterior{"void_ratio_interior", "-", F::fixed6,
+                                      "void ratio of the interior, one d_max clear of every wall (physics §5.3)"};
+const SeriesColumn kHeight{"height_m", "m", F::scientific9, "specimen height (between the platens)"};
+const SeriesColumn kRadius{"radius_m", "m", F::scientific9, "specimen radius (the lateral wall's)"};
+const SeriesColumn kPAllContacts{"p_all_contacts_kPa", "kPa", F::fixed6,
+                                 "p' of the contact stress with the particle-wall contacts (physics §5.1)"};
+const SeriesColumn kQAllContacts{"q_all_contacts_kPa", "kPa", F::fixed6, "q of the same"};
+const SeriesColumn kSigmaTop{"sigma_axial_top_kPa", "kPa", F::fixed6, "top platen's force / area"};
+const SeriesColumn kSigmaBottom{"sigma_axial_bottom_kPa", "kPa", F::fixed6, "bottom platen's force / area"};
+const SeriesColumn kSigmaRadial{"sigma_radial_kPa", "kPa", F::fixed6, "lateral wall's force / area"};
+const SeriesColumn kPWalls{"p_walls_kPa", "kPa", F::fixed6, "p' of the wall stresses (the control stress)"};
+const SeriesColumn kQWalls{"q_walls_kPa", "kPa", F::fixed6, "q of the wall stresses"};
+const SeriesColumn kEtaWalls{"eta_walls", "-", F::fixed6, "q/p' of the wall stresses"};
+const SeriesColumn kWallContacts{"wall_contacts", "-", F::integer, "touching particle-wall contacts"};
+const SeriesColumn kW2WallTerm{"w2_wall_term_J", "J", F::scientific6,
+                               "sum df^(w->p) . dx_p, equal to W2^P by the identity of physics §6.2"};
+const SeriesColumn kPInterior{"p_interior_kPa", "kPa", F::fixed6,
+                              "p' of the particles with centres in the interior, over its volume (Bagi 1996)"};
+const SeriesColumn kQInterior{"q_interior_kPa", "kPa", F::fixed6, "q of the same"};
+const SeriesColumn kEtaInterior{"eta_interior", "-", F::fixed6, "q/p' of the same"};
 
 // Micromechanics of one series row; the second-order work is that of the window ending here.
 struct MicroRow {
@@ -81,7 +95,21 @@ StageSample TriaxialWing::sample(const StageSpec&, const StageState& state, cons
   return s;
 }
 
-std::string TriaxialWing::series_header() const { return kSeriesHeader; }
+const SeriesColumns& triaxial_series_columns() {
+  namespace c = series;
+  static const SeriesColumns columns = {
+      &c::time, &c::step, &c::stage, &c::stage_index, &c::axial_strain, &kRadialStrain, &c::volumetric_strain,
+      &c::stage_axial_strain, &c::void_ratio, &kVoidRatioInterior, &kHeight, &kRadius, &c::sxx, &c::syy, &c::szz,
+      &c::sxy, &c::sxz, &c::syz, &c::p_contacts, &c::q_contacts, &c::eta_contacts, &kPAllContacts, &kQAllContacts,
+      &kSigmaTop, &kSigmaBottom, &kSigmaRadial, &kPWalls, &kQWalls, &kEtaWalls, &c::unbalanced_force_ratio,
+      &c::kinetic_energy, &c::time_step, &c::inertial_number, &c::coordination, &c::particle_contacts, &kWallContacts,
+      &c::coordination_mechanical, &c::fabric_deviatoric, &c::a_c, &c::a_c_invariant, &c::a_n, &c::a_t,
+      &c::w2_particle_scale, &c::w2_normalized, &c::w2_negative_fraction, &c::w2_contact_term, &c::w2_particle_term,
+      &kW2WallTerm, &c::d2w_macro, &c::dq_dp, &c::w2_window_steps, &kPInterior, &kQInterior, &kEtaInterior};
+  return columns;
+}
+
+std::string TriaxialWing::series_header() const { return series_header_of(triaxial_series_columns()); }
 
 SeriesRecord TriaxialWing::series_row(const StageSpec* stage, std::size_t stage_index, StageState* state,
                                       const WorkWindow& window) {
@@ -124,24 +152,31 @@ SeriesRecord TriaxialWing::series_row(const StageSpec* stage, std::size_t stage_
                               (lab.reference_height * lab.reference_radius * lab.reference_radius);
   const auto& s = m.stress_contacts;
   auto eta = [](const StressInvariants& i) { return i.mean != 0 ? i.deviator / i.mean : 0.0; };
-  record.csv = fmt::format(
-      "{:.9e},{},{},{},{:.9e},{:.9e},{:.9e},{:.9e},{:.6f},{:.6f},{:.9e},{:.9e},"
-      "{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},"
-      "{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6e},{:.6e},{:.6e},{:.6e},{:.5f},{},{}",
-      sim.time, sim.step, stage ? stage->name : std::string("start"), stage_index, ea, er, ev, stage_axial_strain, m.void_ratio_chamber,
-      m.void_ratio_interior, m.height, m.radius, s(0, 0) / kPa, s(1, 1) / kPa, s(2, 2) / kPa, s(0, 1) / kPa,
-      s(0, 2) / kPa, s(1, 2) / kPa, m.contacts.mean / kPa, m.contacts.deviator / kPa, eta(m.contacts),
-      m.all_contacts.mean / kPa, m.all_contacts.deviator / kPa, m.axial_stress_top / kPa,
-      m.axial_stress_bottom / kPa, m.walls.radial / kPa, m.walls.mean / kPa, m.walls.deviator / kPa, eta(m.walls),
-      m.unbalanced_force_ratio, m.kinetic_energy, sim.settings.time_step, inertial_number, m.coordination,
-      m.particle_contacts, m.wall_contacts) +
-           fmt::format(",{:.5f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6e},{:.6e},{:.6f},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{}",
-                       micro.coordination.z_mechanical, micro.anisotropy.fabric_deviatoric,
-                       micro.anisotropy.a_c_paper, micro.anisotropy.a_c, micro.anisotropy.a_n, micro.anisotropy.a_t,
-                       micro.work.particle_scale, micro.work.normalized, micro.work.negative_fraction,
-                       micro.work.contact_term, micro.work.particle_term, micro.work.wall_term, micro.macro_work,
-                       micro.dq_dp, micro.window_steps) +
-           fmt::format(",{:.6f},{:.6f},{:.6f}", m.interior.mean / kPa, m.interior.deviator / kPa, eta(m.interior));
+  namespace c = series;
+  SeriesRowWriter w(triaxial_series_columns());
+  w.put(c::time, sim.time).put(c::step, sim.step).put(c::stage, stage ? stage->name : std::string("start"));
+  w.put(c::stage_index, std::uint64_t{stage_index}).put(c::axial_strain, ea).put(kRadialStrain, er);
+  w.put(c::volumetric_strain, ev).put(c::stage_axial_strain, stage_axial_strain).put(c::void_ratio, m.void_ratio_chamber);
+  w.put(kVoidRatioInterior, m.void_ratio_interior).put(kHeight, m.height).put(kRadius, m.radius);
+  w.put(c::sxx, s(0, 0) / kPa).put(c::syy, s(1, 1) / kPa).put(c::szz, s(2, 2) / kPa).put(c::sxy, s(0, 1) / kPa);
+  w.put(c::sxz, s(0, 2) / kPa).put(c::syz, s(1, 2) / kPa).put(c::p_contacts, m.contacts.mean / kPa);
+  w.put(c::q_contacts, m.contacts.deviator / kPa).put(c::eta_contacts, eta(m.contacts));
+  w.put(kPAllContacts, m.all_contacts.mean / kPa).put(kQAllContacts, m.all_contacts.deviator / kPa);
+  w.put(kSigmaTop, m.axial_stress_top / kPa).put(kSigmaBottom, m.axial_stress_bottom / kPa);
+  w.put(kSigmaRadial, m.walls.radial / kPa).put(kPWalls, m.walls.mean / kPa).put(kQWalls, m.walls.deviator / kPa);
+  w.put(kEtaWalls, eta(m.walls)).put(c::unbalanced_force_ratio, m.unbalanced_force_ratio);
+  w.put(c::kinetic_energy, m.kinetic_energy).put(c::time_step, sim.settings.time_step);
+  w.put(c::inertial_number, inertial_number).put(c::coordination, m.coordination);
+  w.put(c::particle_contacts, std::uint64_t{m.particle_contacts}).put(kWallContacts, std::uint64_t{m.wall_contacts});
+  w.put(c::coordination_mechanical, micro.coordination.z_mechanical);
+  w.put(c::fabric_deviatoric, micro.anisotropy.fabric_deviatoric).put(c::a_c, micro.anisotropy.a_c_paper);
+  w.put(c::a_c_invariant, micro.anisotropy.a_c).put(c::a_n, micro.anisotropy.a_n).put(c::a_t, micro.anisotropy.a_t);
+  w.put(c::w2_particle_scale, micro.work.particle_scale).put(c::w2_normalized, micro.work.normalized);
+  w.put(c::w2_negative_fraction, micro.work.negative_fraction).put(c::w2_contact_term, micro.work.contact_term);
+  w.put(c::w2_particle_term, micro.work.particle_term).put(kW2WallTerm, micro.work.wall_term);
+  w.put(c::d2w_macro, micro.macro_work).put(c::dq_dp, micro.dq_dp).put(c::w2_window_steps, micro.window_steps);
+  w.put(kPInterior, m.interior.mean / kPa).put(kQInterior, m.interior.deviator / kPa).put(kEtaInterior, eta(m.interior));
+  record.csv = w.finish();
   return record;
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "lab/series_columns.hpp"
 #include "lab/test_wing.hpp"
 #include "lab/protocol.hpp"
 #include "lab/triaxial/triaxial_measures.hpp"
@@ -20,6 +21,9 @@ struct LabState {
   double grain_friction = 0.3;                            // test friction of the grains
   std::uint64_t random_state = 0;
 };
+
+// The cylinder's series.csv columns, in their order (lab/series_columns.hpp).
+const SeriesColumns& triaxial_series_columns();
 
 class TriaxialWing final : public TestWing {
  public:
