@@ -128,6 +128,7 @@ add_library(grainlab_lab
   src/lab/stop_conditions.cpp
   src/lab/checkpoint.cpp
   src/lab/stage_runner.cpp
+  src/lab/stage_runner_checkpoints.cpp
   src/lab/friction_search.cpp
   src/lab/protocol.cpp
   src/lab/start_protocol.cpp
