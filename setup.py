@@ -71,7 +71,8 @@ setup(
     data_files=[
         # The command: a binary, installed with its mode (executable) into ENV/bin.
         ("bin", [f"{BUILD}/grainlab"]),
-        ("share/grainlab/scripts", [f"scripts/{s}" for s in SCRIPTS]),
+        # The series reader of grainlab.results, beside the scripts that read series too.
+        ("share/grainlab/scripts", [f"scripts/{s}" for s in SCRIPTS] + ["python/grainlab/series_file.py"]),
         ("share/grainlab/bench", ["bench/packing-33480.txt"]),
         ("share/grainlab", ["README.md", "CHANGELOG.md"]),
         ("share/man/man1", [f"{BUILD}/grainlab.1"]),

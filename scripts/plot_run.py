@@ -38,12 +38,16 @@ import math
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+_HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, _HERE)
+# The series reader of grainlab.results: beside this script where installed, in the source tree's
+# python/grainlab/ otherwise.
+sys.path.insert(1, os.path.join(_HERE, "..", "python", "grainlab"))
 import plot_cycles  # noqa: E402  (beside this script, installed with it)
+import series_file  # noqa: E402
 
 # Columns without which no figure can be drawn; the others (micromechanics) are optional.
 REQUIRED_COLUMNS = ("time_s", "stage", "axial_strain", "void_ratio", "p_contacts_kPa", "q_contacts_kPa")
-STRING_COLUMNS = {"stage"}
 
 FIGURE_NAMES = ("q_p", "w2_q_dqdp_time", "strain_p", "void_ratio_p", "micro_time", "eta_e_instability")
 
@@ -60,97 +64,25 @@ def note(message):
 # Reading
 
 
-def parse_number(text):
-    """A CSV field as a float: empty -> NaN; nan/inf accepted; anything else must parse."""
-    s = text.strip()
-    if s == "":
-        return math.nan
-    if "_" in s:  # float() would accept digit separators; a CSV writer never emits them
-        raise ValueError(s)
-    return float(s)
-
-
 def read_series(run_dir):
-    path = os.path.join(run_dir, "series.csv")
-
-    def fail(what):
-        raise InputError(f"error: {path}: {what}")
-
-    if not os.path.exists(path):
-        fail("no such file" + ("" if os.path.isdir(run_dir) else f" (no directory {run_dir})"))
-    if not os.path.isfile(path):
-        fail("not a regular file")
+    """series.csv of a run (grainlab's one reader, series_file), with the columns the figures need."""
+    path = series_file.series_path(run_dir)
     try:
-        with open(path, "rb") as f:
-            raw = f.read()
-    except OSError as e:
-        fail(f"cannot read: {e.strerror}")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as e:
-        fail(f"not UTF-8 text (byte {e.start})")
-    if text.strip() == "":
-        fail("empty file")
-
-    terminated = text.endswith("\n")
-    lines = text.split("\n")
-    if terminated:
-        lines.pop()
-    lines = [line[:-1] if line.endswith("\r") else line for line in lines]
-    while lines and lines[-1].strip() == "":  # trailing blank lines carry no row
-        lines.pop()
-        terminated = True
-
-    header = [name.strip() for name in lines[0].split(",")]
-    for i, name in enumerate(header):
-        if name == "":
-            fail(f"line 1 (header): column {i + 1} has no name")
-    seen = set()
-    for name in header:
-        if name in seen:
-            fail(f"line 1 (header): column '{name}' appears twice")
-        seen.add(name)
-    missing = [c for c in REQUIRED_COLUMNS if c not in seen]
+        table = series_file.read(run_dir)
+    except series_file.SeriesFileError as e:
+        what = str(e)
+        if what == "no such file" and not os.path.isdir(run_dir):
+            what += f" (no directory {run_dir})"
+        raise InputError(f"error: {path}: {what}") from None
+    missing = [c for c in REQUIRED_COLUMNS if c not in table["header"]]
     if missing:
-        fail("header lacks required column" + ("s " if len(missing) > 1 else " ") +
-             ", ".join(f"'{c}'" for c in missing))
-    ncols = len(header)
-    if len(lines) == 1 and not terminated:
-        fail("only a header line, unterminated (file still being written?), no data rows")
-
-    values = {name: [] for name in header}
-    stage_names = []
-    dropped_last = None
-    for lineno in range(2, len(lines) + 1):
-        line = lines[lineno - 1]
-        fields = line.split(",")
-        is_last = lineno == len(lines)
-        if len(fields) > ncols:
-            fail(f"line {lineno}: {len(fields)} field{'' if len(fields) == 1 else 's'}, the header has {ncols}")
-        if is_last and (not terminated or len(fields) < ncols):
-            why = "no line end" if not terminated else f"{len(fields)} of {ncols} fields"
-            dropped_last = {"line": lineno, "reason": why}
-            note(f"{path}: last line {lineno} is incomplete ({why}; still being written?); "
-                 f"plotting the {lineno - 2} complete rows")
-            break
-        if len(fields) != ncols:
-            fail(f"line {lineno}: {len(fields)} field{'' if len(fields) == 1 else 's'}, the header has {ncols}")
-        parsed = []
-        for name, field in zip(header, fields):
-            if name in STRING_COLUMNS:
-                parsed.append(field.strip())
-                continue
-            try:
-                parsed.append(parse_number(field))
-            except ValueError:
-                fail(f"line {lineno}: column '{name}': '{field.strip()}' is not a number")
-        for name, v in zip(header, parsed):
-            values[name].append(v)
-        stage_names.append(fields[header.index("stage")].strip())
-    rows = len(stage_names)
-    if rows == 0:
-        fail("no complete data rows")
-    return {"path": path, "header": header, "values": values, "rows": rows, "dropped_last_line": dropped_last}
+        raise InputError(f"error: {path}: header lacks required column" + ("s " if len(missing) > 1 else " ") +
+                         ", ".join(f"'{c}'" for c in missing))
+    dropped = table["dropped_last_line"]
+    if dropped:
+        note(f"{path}: last line {dropped['line']} is incomplete ({dropped['reason']}; still being written?); "
+             f"plotting the {table['rows']} complete rows")
+    return table
 
 
 def number(d, *keys):

@@ -30,6 +30,7 @@ import plot_run  # noqa: E402  (the figures of runs)
 import report_comparison  # noqa: E402  (the table against the paper)
 import report_costs  # noqa: E402  (the wall-clock table)
 import cyclic_report  # noqa: E402  (the report of a study of cyclic tests)
+import series_file  # noqa: E402  (grainlab's series reader: beside plot_run.py, which put it on the path)
 
 
 def load_json(path):
@@ -38,25 +39,8 @@ def load_json(path):
 
 
 def series_rows(run_dir):
-    """series.csv as a list of dicts (numbers as floats, 'stage' as text)."""
-    rows = []
-    with open(os.path.join(run_dir, "series.csv"), "r", encoding="utf-8") as f:
-        header = f.readline().strip().split(",")
-        for line in f:
-            fields = line.rstrip("\n").split(",")
-            if len(fields) != len(header):
-                continue
-            row = {}
-            for k, v in zip(header, fields):
-                if k == "stage":
-                    row[k] = v
-                else:
-                    try:
-                        row[k] = float(v)
-                    except ValueError:
-                        row[k] = math.nan
-            rows.append(row)
-    return rows
+    """series.csv as a list of dicts (numbers as floats, 'stage' as text): grainlab's one reader."""
+    return series_file.rows_as_dicts(series_file.read(run_dir))
 
 
 def row_at_step(rows, step):

@@ -1,19 +1,10 @@
 """A run directory's outputs: series.csv as a NumPy structured array, summary.json as a dict."""
-import csv
 import json
 import os
 
 import numpy as np
 
-
-def _column(values):
-    """The narrowest of int64, float64 and str that holds every value of a column."""
-    for kind in (np.int64, np.float64):
-        try:
-            return np.array([kind(v) for v in values], dtype=kind)
-        except ValueError:
-            pass
-    return np.array(values, dtype=str)
+from . import series_file
 
 
 def read_series(run_dir):
@@ -21,18 +12,19 @@ def read_series(run_dir):
 
     One field per column, named as in the header (e.g. 'p_walls_kPa', 'eta_contacts', 'stage');
     integer columns as int64, the stage name as str, the rest float64 (units in the names,
-    docs/protocol-reference.md).
+    docs/protocol-reference.md). Read by grainlab.series_file, the reader of the figures and the
+    report too; a malformed file raises ValueError naming the line, an incomplete last line (a run
+    still writing) is left out.
     """
-    path = os.fspath(run_dir)
-    if os.path.isdir(path):
-        path = os.path.join(path, "series.csv")
-    with open(path, newline="", encoding="utf-8") as f:
-        rows = list(csv.reader(f))
-    if not rows:
-        raise ValueError(f"{path}: empty series")
-    header, body = rows[0], rows[1:]
-    columns = [_column([r[k] for r in body]) for k in range(len(header))]
-    out = np.empty(len(body), dtype=[(name, c.dtype) for name, c in zip(header, columns)])
+    try:
+        table = series_file.read(run_dir)
+    except series_file.SeriesFileError as e:
+        raise ValueError(f"{series_file.series_path(run_dir)}: {e}") from None
+    header, values = table["header"], table["values"]
+    integer = set(table["integer"])
+    columns = [np.array(values[n], dtype=str) if n in series_file.STRING_COLUMNS
+               else np.array(values[n], dtype=np.int64 if n in integer else np.float64) for n in header]
+    out = np.empty(table["rows"], dtype=[(name, c.dtype) for name, c in zip(header, columns)])
     for name, c in zip(header, columns):
         out[name] = c
     return out
