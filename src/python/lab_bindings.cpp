@@ -141,6 +141,7 @@ py::dict stage_result(const StageResult& r) {
   d["first_negative"] = state_point(r.first_negative);
   d["sustained"] = state_point(r.sustained);
   d["instability"] = json_to_python(r.instability);  // the onset report of summary.json (lab/instability.hpp)
+  d["cycles"] = json_to_python(nlohmann::json(r.cycles));  // cyclic stages: the rows of cycles.csv
   d["end"] = json_to_python(r.end);
   return d;
 }
