@@ -11,10 +11,13 @@
 //     the pore pressure ratio r_u = 1 - p'/p'0 grows from cycle to cycle on the medium-loose
 //     frictional packing (e = 0.64) and each cycle reaches the q limits;
 //   - grainlab plot draws r_u by cycle as cycles.csv holds it, and the loops on the control stress;
-//   - a kill in mid-cycle resumes bit-identical: series.csv and cycles.csv byte for byte.
+//   - a SIGINT and a SIGKILL in mid-cycle resume bit-identical: series.csv and cycles.csv byte
+//     for byte.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <csignal>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -28,6 +31,7 @@
 #include "support/csv_rows.hpp"
 #include "support/files.hpp"
 #include "support/interrupted_run.hpp"
+#include "support/process.hpp"
 #include "support/tiny_specimen.hpp"
 #include "util/interrupt.hpp"
 
@@ -198,4 +202,36 @@ TEST(CyclicStage, AKillInMidCycleResumesBitIdentical) {
   EXPECT_LT(cut_cycles.size(), whole_cycles.size());  // the cut came inside the run's cycles
   EXPECT_EQ(grainlab::test::read_file(dir() + "/cycles-cut/series.csv"), grainlab::test::read_file(whole + "/series.csv"));
   EXPECT_EQ(grainlab::test::read_file(dir() + "/cycles-cut/cycles.csv"), whole_cycles);
+}
+
+// SIGKILL in mid-cycle: no checkpoint at the kill, the resume goes on from the last periodic one
+// (every 1,000 steps), rewrites the series rows after it and cycles.csv from the checkpointed cycles,
+// and ends byte for byte as the run that never stopped. Six cycles: after the first closes, some
+// 20,000 steps remain, far more than the 20 ms between two looks at cycles.csv on any CPU.
+TEST(CyclicStage, ASigkillInMidCycleResumesBitIdentical) {
+  std::string stages = kUndrainedCycles;
+  stages.replace(stages.find("cycles = 3"), 10, "cycles = 6");
+  const std::string text = start(frictional_cell(), "periodic") + "[output]\nevery = 250\ncheckpoint_every = 1000\n" + stages;
+  const std::string whole = run("killed-whole", text);
+  const std::string file = grainlab::test::write_file(dir(), "killed.toml", text);
+  const std::string out = dir() + "/killed";
+  std::filesystem::remove_all(out);
+  {
+    grainlab::test::Child child({GRAINLAB_BINARY, "run", file, "-o", out}, out + ".log");
+    const auto rows_of_cycles = [&] {  // lines of cycles.csv, its header included
+      const std::string path = out + "/cycles.csv";
+      const std::string text = std::filesystem::exists(path) ? grainlab::test::read_file(path) : std::string();
+      return std::count(text.begin(), text.end(), '\n');
+    };
+    ASSERT_TRUE(grainlab::test::wait_until([&] { return rows_of_cycles() >= 2; }, 120))
+        << grainlab::test::read_file(out + ".log");
+    child.signal(SIGKILL);
+    EXPECT_EQ(child.wait(20), 128 + SIGKILL);
+    std::printf("  killed with %ld cycles written (of 6)\n", static_cast<long>(rows_of_cycles() - 1));
+    EXPECT_LT(rows_of_cycles(), 7) << "the run ended before the kill";
+  }
+  ASSERT_EQ(grainlab::test::shell(std::string(GRAINLAB_BINARY) + " resume " + out + " > " + out + ".resume.log 2>&1"), 0)
+      << grainlab::test::read_file(out + ".resume.log");
+  EXPECT_EQ(grainlab::test::read_file(out + "/series.csv"), grainlab::test::read_file(whole + "/series.csv"));
+  EXPECT_EQ(grainlab::test::read_file(out + "/cycles.csv"), grainlab::test::read_file(whole + "/cycles.csv"));
 }
