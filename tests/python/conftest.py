@@ -4,9 +4,14 @@ ctest sets PYTHONPATH to the build tree's python/ folder and GRAINLAB_BINARY to 
 hand, the default build folder ./build is used.
 """
 import os
+import signal
 import sys
 
 import pytest
+
+# The Ctrl-C tests raise SIGINT in this process and expect Python's own handler before and after a
+# run: a shell's background job starts with SIGINT ignored, and Python then leaves it ignored.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 
 SOURCE_DIR = os.environ.get("GRAINLAB_SOURCE_DIR", os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..")))
 try:
