@@ -38,7 +38,10 @@ echo "== sanitizer and fuzzing build done after ${SECONDS} s"
 # study runner in the one above. The study fault tests that run whole studies twice (a kill, the
 # takeover, a moved directory) and the preparation killed twice are left out likewise; the
 # study's refusals and damaged files stay instrumented in the other StudyFaults tests. The
-# install test needs the Python module, which this build leaves out.
+# install test needs the Python module, which this build leaves out. The cyclic stage's runs on
+# specimens are left out likewise (293, 181 and 119 s under the sanitizers here), but for the
+# SIGINT in mid-cycle, which keeps the cyclic law's checkpoint and resume instrumented; its law
+# and reader are in the CyclicLaw unit tests.
 ASAN_EXCLUDE='^(Study\.(InterruptedAndResumedGivesTheSameReport|TheLastTestGoesOnWithTheIdleThreadsAndTheSameResults)'\
 '|StudyFaults\.(AKilledStudyLeavesNoOrphanAndItsResumeEndsIdentical|TheIdleThreadTakeoverNeverStopsAJustResumedJob'\
 '|AMovedStudyResumesAndAJobWithDeletedOutputsRunsAgain)'\
@@ -51,7 +54,10 @@ ASAN_EXCLUDE='^(Study\.(InterruptedAndResumedGivesTheSameReport|TheLastTestGoesO
 '|StateReproducibility\.TwoIdenticalRunsWriteIdenticalStatesAndCheckpoints'\
 '|PeriodicCell\.(ServoIsStableForDenseAndLooseSpecimens|CsdHoldsQWhileTheMeanStressFalls|WorkOfTheCellEqualsStoredPlusDissipatedEnergy'\
 '|ConstantMeanStressHoldsP|UndrainedKeepsTheVolume|InterruptedRunResumesBitIdentical|IsotropicTargetHeldOnEachAxis'\
-'|DrainedHoldsSigma2EqualSigma3|StateOfOneBoundaryIsRefusedByTheOther))$'
+'|DrainedHoldsSigma2EqualSigma3|StateOfOneBoundaryIsRefusedByTheOther|ASpecimenAtRestIsNeverFlaggedUnstable)'\
+'|CyclicStage\.(AFrictionlessPackingClosesItsLoopsWithoutAccumulation|ASigkillInMidCycleResumesBitIdentical'\
+'|UndrainedCyclesKeepTheVolumeAndBuildPorePressureOnBothBoundaries)'\
+'|StudyCyclic\.TheResistanceReportHoldsTheRunsNumbers)$'
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-hardening --output-on-failure -j2 \
   -E "${ASAN_EXCLUDE}"
 echo "== sanitizer suite done after ${SECONDS} s"
