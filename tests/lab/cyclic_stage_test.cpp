@@ -58,21 +58,10 @@ std::string run(const std::string& name, const std::string& text) {
 // The 300-sphere periodic specimens at p'0 = 200 kPa, compacted at `compaction_friction`, tested
 // at the grain friction `friction`.
 std::string cell_specimen(const std::string& name, double compaction_friction, double friction) {
-  return run(name, fmt::format(R"([material]
-friction = {1}
-[specimen]
-boundary = "periodic"
-particles = 300
-grading_diameter_mm = [0.15, 0.30]
-grading_passing_percent = [0.0, 100.0]
-p0_kPa = 200.0
-compaction_friction = {0}
-seed = 3
-[servo]
-max_strain_rate = 100.0
-[output]
-every = 250
-)", compaction_friction, friction)) + "/consolidated.state";
+  return run(name, fmt::format("[material]\nfriction = {}\n", friction) +
+                       grainlab::test::tiny_cell_specimen(compaction_friction) +
+                       "[servo]\nmax_strain_rate = 100.0\n[output]\nevery = 250\n") +
+         "/consolidated.state";
 }
 
 // The frictional cell specimen (e = 0.64), prepared once for the tests that use it.

@@ -34,6 +34,7 @@
 #include "support/csv_rows.hpp"
 #include "support/files.hpp"
 #include "support/interrupted_run.hpp"
+#include "support/tiny_specimen.hpp"
 #include "util/interrupt.hpp"
 
 using namespace grainlab;
@@ -45,16 +46,7 @@ std::string write(const std::string& name, const std::string& text) {
   return grainlab::test::write_file(temp_dir(), name, text);
 }
 
-const char* kSpecimen = R"(
-[specimen]
-boundary = "periodic"
-particles = 300
-grading_diameter_mm = [0.15, 0.30]
-grading_passing_percent = [0.0, 100.0]
-p0_kPa = 200.0
-compaction_friction = 0.1
-seed = 3
-)";
+const std::string kSpecimen = "\n" + grainlab::test::tiny_cell_specimen(0.1);
 
 // Stage servo: strain-rate cap above the stages' rates (20 1/s axial).
 const char* kControl = R"(
@@ -176,9 +168,7 @@ TEST_F(PeriodicCell, ServoIsStableForDenseAndLooseSpecimens) {
   // (compacted at the test friction 0.3): the preparation ends on target and a drained stage
   // holds sigma_xx = sigma_yy = 200 kPa within 0.5 %.
   for (const double compaction_friction : {0.0, 0.3}) {
-    std::string specimen = kSpecimen;
-    specimen.replace(specimen.find("compaction_friction = 0.1"), 25,
-                     "compaction_friction = " + std::to_string(compaction_friction));
+    const std::string specimen = grainlab::test::tiny_cell_specimen(compaction_friction);
     const std::string name = compaction_friction == 0.0 ? "dense" : "loose";
     const std::string file = write(name + ".toml", specimen + kControl + R"(
 [[stages]]

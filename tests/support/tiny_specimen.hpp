@@ -18,4 +18,12 @@ growth_steps = 2000
 // The same with its own seed (a second, independent specimen).
 inline std::string tiny_specimen(int seed) { return std::string(kTinySpecimen) + "seed = " + std::to_string(seed) + "\n"; }
 
+// The tests' small periodic cell: 300 spheres of the same grading at p'0 = 200 kPa, compacted at
+// `compaction_friction` (a [specimen] table; the grain friction is the protocol's).
+inline std::string tiny_cell_specimen(double compaction_friction) {
+  return "[specimen]\nboundary = \"periodic\"\nparticles = 300\ngrading_diameter_mm = [0.15, 0.30]\n"
+         "grading_passing_percent = [0.0, 100.0]\np0_kPa = 200.0\ncompaction_friction = " +
+         std::to_string(compaction_friction) + "\nseed = 3\n";
+}
+
 }  // namespace grainlab::test
