@@ -41,7 +41,8 @@ echo "== sanitizer and fuzzing build done after ${SECONDS} s"
 # install test needs the Python module, which this build leaves out. The cyclic stage's runs on
 # specimens are left out likewise (293, 181 and 119 s under the sanitizers here), but for the
 # SIGINT in mid-cycle, which keeps the cyclic law's checkpoint and resume instrumented; its law
-# and reader are in the CyclicLaw unit tests.
+# and reader are in the CyclicLaw unit tests. The faithful study's quick variant is the study
+# runner and the report again (instrumented in the Study tests), on another study file.
 ASAN_EXCLUDE='^(Study\.(InterruptedAndResumedGivesTheSameReport|TheLastTestGoesOnWithTheIdleThreadsAndTheSameResults)'\
 '|StudyFaults\.(AKilledStudyLeavesNoOrphanAndItsResumeEndsIdentical|TheIdleThreadTakeoverNeverStopsAJustResumedJob'\
 '|AMovedStudyResumesAndAJobWithDeletedOutputsRunsAgain)'\
@@ -57,7 +58,7 @@ ASAN_EXCLUDE='^(Study\.(InterruptedAndResumedGivesTheSameReport|TheLastTestGoesO
 '|DrainedHoldsSigma2EqualSigma3|StateOfOneBoundaryIsRefusedByTheOther|ASpecimenAtRestIsNeverFlaggedUnstable)'\
 '|CyclicStage\.(AFrictionlessPackingClosesItsLoopsWithoutAccumulation|ASigkillInMidCycleResumesBitIdentical'\
 '|UndrainedCyclesKeepTheVolumeAndBuildPorePressureOnBothBoundaries)'\
-'|StudyCyclic\.TheResistanceReportHoldsTheRunsNumbers)$'
+'|StudyCyclic\.TheResistanceReportHoldsTheRunsNumbers|StudyFaithful\.TheQuickVariantRunsAndReportsTheChamberReading)$'
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-hardening --output-on-failure -j2 \
   -E "${ASAN_EXCLUDE}"
 echo "== sanitizer suite done after ${SECONDS} s"

@@ -96,11 +96,13 @@ def preparer_range(prep):
     """The void ratios of the friction search's end trials: the frictionless compaction (the
     densest this preparer makes) and the compaction at the test friction (the loosest), and where
     e0 lies between them, (e_loosest - e0) / (e_loosest - e_densest): a density index within the
-    preparer's own range (1 when the frictionless compaction met e0; None when it is unknown)."""
+    preparer's own range (1 when the frictionless compaction met e0; None when it is unknown). All
+    three in the definition of the specimen's target e0 (chamber or interior void ratio)."""
+    key = "void_ratio_" + ("chamber" if prep.get("target_definition") == "chamber" else "interior")
     trials = prep.get("trials", [])
-    dense = next((t["void_ratio_interior"] for t in trials if t.get("compaction_friction") == 0.0), None)
-    loose = max((t["void_ratio_interior"] for t in trials), default=None) if len(trials) > 1 else None
-    e0 = prep.get("void_ratio_interior")
+    dense = next((t[key] for t in trials if t.get("compaction_friction") == 0.0), None)
+    loose = max((t[key] for t in trials), default=None) if len(trials) > 1 else None
+    e0 = prep.get(key)
     index = (loose - e0) / (loose - dense) if None not in (dense, loose, e0) and loose > dense else None
     if index is None and dense is not None and e0 == dense:
         index = 1.0  # met by the frictionless compaction: the densest
@@ -318,8 +320,9 @@ def main(argv):
              "ratio wherever the study file says `void_ratio_definition = \"interior\"` (the chamber value, "
              "carrying the loose wall layer, is given beside it).\n")
     L.append("## Specimens\n")
-    L.append("Compaction: the grain friction μ_c of the compaction that met e0 (the friction search); the interior "
-             "void ratios of its frictionless (densest) and test-friction (loosest) trials, and where e0 lies "
+    L.append("Compaction: the grain friction μ_c of the compaction that met e0 (the friction search); the void "
+             "ratios (in the target's definition: chamber or interior) of its frictionless (densest) and "
+             "test-friction (loosest) trials, and where e0 lies "
              "between them, (e_loosest − e0)/(e_loosest − e_densest): 1 is as dense as this preparer packs the "
              "grading, 0 as loose.\n")
     L.append("| specimen | particles | D/d_max | p'0 walls (kPa) | e0 target | e0 interior | e0 chamber | Φ1−Φ3 | Z | "
