@@ -11,6 +11,7 @@
 #include <random>
 #include <string>
 
+#include "io/run_directory.hpp"
 #include "support/files.hpp"
 #include "support/process.hpp"
 #include "support/tiny_specimen.hpp"
@@ -72,6 +73,10 @@ checkpoint_every = 2500
                            d + "/test.toml -o " + out + " > " + out + ".log 2>&1");
     const std::string log = read(out + ".log");
     std::printf("  SIG%s after %.2f s of a %.2f s run: exit %d\n", signal, delay, seconds, code);
+    // `timeout -s KILL` kills its own process group, itself included, so the shell may return
+    // while the killed run is still exiting with its directory's lock (seen under load: "in use
+    // by another grainlab process"); a user resumes after the process is gone, so does the test.
+    EXPECT_TRUE(grainlab::test::wait_until([&] { return grainlab::run_directory_holder(out).empty(); }, 30));
     if (signal[0] == 'I') {
       // timeout reports 124 when it had to send the signal; the run itself says how to resume.
       EXPECT_NE(log.find("resume with: grainlab resume " + out), std::string::npos) << log;
