@@ -130,22 +130,24 @@ add_library(grainlab_lab
   src/lab/stage_runner.cpp
   src/lab/stage_runner_checkpoints.cpp
   src/lab/friction_search.cpp
+  src/lab/preparation.cpp
+  src/lab/preparation_checkpoint.cpp
+  src/lab/compaction_trial_cache.cpp
   src/lab/protocol.cpp
   src/lab/start_protocol.cpp
-  src/lab/run/input_check.cpp
+  src/lab/specimen_plan.cpp
   src/lab/triaxial/cell_drive.cpp
   src/lab/triaxial/triaxial_measures.cpp
   src/lab/triaxial/triaxial_wing.cpp
-  src/lab/triaxial/preparation.cpp
-  src/lab/triaxial/preparation_checkpoint.cpp
-  src/lab/triaxial/compaction_trial_cache.cpp
-  src/lab/specimen_plan.cpp
-  src/lab/run/protocol_run.cpp
+  src/lab/triaxial/triaxial_specimen.cpp
   src/lab/periodic/cell_stress.cpp
   src/lab/periodic/cell_drive.cpp
   src/lab/periodic/cell_measures.cpp
   src/lab/periodic/cell_wing.cpp
-  src/lab/periodic/cell_preparation.cpp
+  src/lab/periodic/cell_specimen.cpp
+  src/lab/run/wing_registry.cpp
+  src/lab/run/input_check.cpp
+  src/lab/run/protocol_run.cpp
 )
 target_link_libraries(grainlab_lab PUBLIC grainlab_measure grainlab_io)
 

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "io/scene_loader.hpp"
-#include "lab/triaxial/preparation.hpp"
+#include "lab/preparation.hpp"
 #include "lab/protocol.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

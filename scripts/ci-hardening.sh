@@ -42,13 +42,17 @@ echo "== sanitizer and fuzzing build done after ${SECONDS} s"
 # specimens are left out likewise (293, 181 and 119 s under the sanitizers here), but for the
 # SIGINT in mid-cycle, which keeps the cyclic law's checkpoint and resume instrumented; its law
 # and reader are in the CyclicLaw unit tests. The faithful study's quick variant is the study
-# runner and the report again (instrumented in the Study tests), on another study file.
+# runner and the report again (instrumented in the Study tests), on another study file. The
+# periodic cell's preparation kill and cache tests (CellPreparation) run the code of the
+# cylinder's (lab/preparation), whose kill and cache tests are left out likewise; all of them
+# run in the ordinary suite.
 ASAN_EXCLUDE='^(Study\.(InterruptedAndResumedGivesTheSameReport|TheLastTestGoesOnWithTheIdleThreadsAndTheSameResults)'\
 '|StudyFaults\.(AKilledStudyLeavesNoOrphanAndItsResumeEndsIdentical|TheIdleThreadTakeoverNeverStopsAJustResumedJob'\
 '|AMovedStudyResumesAndAJobWithDeletedOutputsRunsAgain)'\
 '|Resume\.PreparationKilledWhileGrowingAndInsideATrialResumesBitIdentical'\
 '|install_prefix'\
 '|CompactionTrialCache\.ASecondSpecimenTakesTheSharedTrialsAndEndsBitIdentical'\
+'|CellPreparation\.(KilledInsideItsTrialsResumesBitIdentical|ASecondSpecimenTakesTheSharedTrialsAndEndsBitIdentical)'\
 '|Resume\.(AfterSigintAndSigkillSeriesIsIdenticalAndCorruptCheckpointsAreRefused|PreparationStoppedAfterACompactionTrialContinuesFromItsCheckpoint)'\
 '|TriaxialLab\.CsdHoldsQWhilePDecreasesInBothModes'\
 '|TimeStepSafety\.LeapfrogEnergyErrorInAJammedPackingScalesWithTheSquareOfTheStep'\

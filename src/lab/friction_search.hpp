@@ -20,7 +20,7 @@ struct PreparationTrial {
   double compaction_friction, void_ratio_chamber, void_ratio_interior;
   std::uint64_t steps;
   double wall_seconds;       // this run's (a trial from the cache: the time to load it)
-  bool from_cache = false;   // taken from the compaction-trial cache (lab/triaxial/compaction_trial_cache.hpp)
+  bool from_cache = false;   // taken from the compaction-trial cache (lab/compaction_trial_cache.hpp)
 };
 
 // A trial as the preparation report lists it (summary.json "preparation.trials"): the same keys for

@@ -10,13 +10,23 @@
 //   model().advance()                      one DEM step
 //   every output_every: wing.series_row()  one series row (the runner adds W2^P's window)
 //   every check_every:  wing.sample()      boundary p', q, strain -> stop conditions
+//
+// A preparation, as lab/preparation.hpp drives it for every wing (the friction search, its
+// checkpoints and resume, the compaction-trial cache):
+//   wing.begin_preparation(plan, report)   the refusals, the lab state's sizes, the report's
+//   wing.place_specimen(plan, random)      the frictionless assembly: model and lab state
+//   wing.grow(k) for k < growth_steps()    what the assembly needs before compaction (none: 0)
+//   per compaction trial: wing.void_ratios()
+//   wing.finish_preparation(report, end)   strain references, the report's measured keys
 #include <cstdint>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
 #include "engine/simulation.hpp"
 #include "io/binary_io.hpp"
+#include "lab/specimen_plan.hpp"
 #include "lab/stage.hpp"
 #include "lab/stop_conditions.hpp"
 #include "measure/second_order_work.hpp"
@@ -31,6 +41,11 @@ struct SeriesRecord {
   // The boundary's p' and q (the control stresses: walls, or the cell's contact stress), Pa,
   // and the stage's axial strain: what the onset criteria measure windows by (lab/instability.hpp).
   double boundary_mean_stress = 0, boundary_deviator_stress = 0, stage_axial_strain = 0;
+};
+
+// What the preparation hands the wing at its end: the steps its growth took, the random state.
+struct PreparationEnd {
+  std::uint64_t growth_steps = 0, random_state = 0;
 };
 
 // The second-order work over the window that ends at a row (none for the first row).
@@ -72,6 +87,33 @@ class TestWing {
   // What the next series row needs of earlier rows (increments), saved in checkpoints.
   virtual void write_series_state(BinaryWriter& out) const = 0;
   virtual void read_series_state(BinaryReader& in) = 0;
+  // The density scaling the specimen was prepared with (its lab state): what a [start]
+  // protocol's simulation.density_scaling must agree with.
+  virtual double density_scaling() const = 0;
+
+  // Preparation (the sequence above).
+  // Refuses (ConfigError, naming the key) a specimen this boundary cannot hold: what the
+  // preparation and `grainlab check` both apply, before any work.
+  virtual void refuse_unpreparable(const SpecimenPlan& plan) const = 0;
+  // The specimen `grainlab check` reports (one line: its size, the limits it was checked against).
+  virtual std::string describe_plan(const SpecimenPlan& plan) const = 0;
+  // The refusals, the lab state's sizes and the report's keys of sizes (particles, D/d_max or
+  // the cell's edge): also on resume, before the checkpoint's lab state is loaded.
+  virtual void begin_preparation(const SpecimenPlan& plan, nlohmann::json& report) = 0;
+  // The frictionless assembly of the plan's particles in the model, with its lab state.
+  virtual void place_specimen(const SpecimenPlan& plan, Random& random) = 0;
+  // Steps of growth before compaction (the cylinder's affine compression of its cloud), one of them.
+  virtual std::uint64_t growth_steps() const { return 0; }
+  virtual void grow(std::uint64_t /*step*/) {}
+  virtual void end_growth() {}
+  // The void ratios of the model now: {chamber, interior} (equal where there is no wall layer),
+  // and how the console names them.
+  virtual std::pair<double, double> void_ratios() const = 0;
+  virtual std::string void_ratio_text(double chamber, double interior) const = 0;
+  // The prepared specimen (the model holds the chosen trial's end state): strain references and
+  // the lab state's random state set, the report's measured keys written; returns the
+  // console's description of it.
+  virtual std::string finish_preparation(nlohmann::json& report, const PreparationEnd& end) = 0;
 };
 
 }  // namespace grainlab

@@ -13,6 +13,7 @@
 #include "io/figures.hpp"
 #include "lab/run/input_check.hpp"
 #include "lab/run/protocol_run.hpp"
+#include "lab/triaxial/triaxial_wing.hpp"
 #include "python/bindings.hpp"
 #include "study/study_check.hpp"
 #include "util/interrupt.hpp"
@@ -86,8 +87,9 @@ py::array_t<double> matrix3(const Eigen::Matrix3d& s) {
 
 // The triaxial measures (SI: Pa, m, m^3, J) and the strains since the first stage's start.
 py::dict measures(const TriaxialTest& test) {
-  const TriaxialMeasures m = test.measure();
-  const LabState& lab = test.lab();
+  const TriaxialWing& wing = test.wing_as<TriaxialWing>("measure");
+  const TriaxialMeasures m = wing.measure();
+  const LabState& lab = wing.lab;
   py::dict d;
   auto invariants = [&](const char* suffix, const StressInvariants& i) {
     d[py::str(std::string("p_") + suffix)] = i.mean;

@@ -40,7 +40,7 @@ void wait_for_earlier_writer(const std::string& run, const std::string& name) {
 
 std::vector<std::string> study_job_command(const std::string& study_dir, const StudyJob& job, const std::string& self) {
   const std::string run = study_dir + "/runs/" + job.name;
-  // The specimens share one compaction-trial cache (lab/triaxial/compaction_trial_cache.hpp).
+  // The specimens share one compaction-trial cache (lab/compaction_trial_cache.hpp).
   std::vector<std::string> cache;
   if (job.kind == StudyJob::Kind::preparation) cache = {"--trial-cache", study_dir + "/trials"};
   // A process of an earlier session may still hold the run directory (it stops at its

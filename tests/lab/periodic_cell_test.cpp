@@ -190,7 +190,7 @@ axial_strain = 0.004
       worst = std::max({worst, std::abs(number(r, "sxx_contacts_kPa") / 200.0 - 1.0),
                         std::abs(number(r, "syy_contacts_kPa") / 200.0 - 1.0)});
     }
-    const CellMeasures m = t.cell_measure();
+    const CellMeasures m = t.wing_as<PeriodicCellWing>("cell_measure").measure();
     std::printf("  %s (compaction friction %.1f): e0 = %.4f, drained over %zu rows: sigma_xx, sigma_yy within %.3f %% "
                 "of 200 kPa (tolerance 0.5 %%), q at the end %.1f kPa\n",
                 name.c_str(), compaction_friction, t.trials().front().void_ratio_chamber, rows, 100 * worst,

@@ -10,7 +10,8 @@
 
 #include "io/state_file.hpp"
 #include "io/toml_reader.hpp"
-#include "lab/triaxial/preparation.hpp"
+#include "lab/preparation.hpp"
+#include "lab/triaxial/triaxial_wing.hpp"
 #include "lab/protocol.hpp"
 #include "lab/run/protocol_run.hpp"
 #include "measure/anisotropy.hpp"
@@ -110,7 +111,7 @@ void expect_same_state(const Simulation& a, const Simulation& b) {
 }  // namespace
 
 TEST_F(TriaxialLab, IsotropicConsolidationHoldsTargetAndContactStressMatchesWalls) {
-  const TriaxialMeasures m = prepared_->measure();
+  const TriaxialMeasures m = prepared_->wing_as<TriaxialWing>("measure").measure();
   const double p0 = 200e3;
   std::printf("  walls: top %.2f bottom %.2f radial %.2f kPa; p from contacts %.2f kPa (particle-particle only), "
               "%.2f kPa (with wall contacts); e = %.4f chamber, %.4f interior\n",
@@ -441,7 +442,7 @@ q_kPa = 120.0
 q_kPa = 120.0
 )");
   u.run();
-  const TriaxialMeasures m = u.measure();
+  const TriaxialMeasures m = u.wing_as<TriaxialWing>("measure").measure();
   const Anisotropy a = measure_anisotropy(u.sim(), m.stress_contacts);
   const double eta = m.contacts.deviator / m.contacts.mean;
   std::printf("  stress-force-fabric: q/p = %.4f, (2/5)(a_c + a_n + 1.5 a_t) = %.4f (a_c %.4f, a_n %.4f, a_t %.4f)\n",

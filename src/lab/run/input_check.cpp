@@ -7,10 +7,9 @@
 
 #include "io/scene_loader.hpp"
 #include "io/toml_reader.hpp"
-#include "lab/periodic/cell_preparation.hpp"
-#include "lab/triaxial/preparation.hpp"
 #include "lab/protocol.hpp"
 #include "lab/run/protocol_run.hpp"
+#include "lab/run/wing_registry.hpp"
 
 namespace grainlab {
 
@@ -43,20 +42,9 @@ std::string check_protocol(const std::string& file) {
     const SpecimenPlan plan = plan_specimen(spec, random);
     particles = plan.diameters.size();
     time_step = plan.time_step;
-    if (spec.boundary == Boundary::periodic) {
-      const double edge = refuse_small_cell(spec, plan);
-      specimen = fmt::format("  specimen: {} particles in a periodic cell of edge {:.3f} mm at e = {}, edge/d_max = {:.2f} "
-                             "(at least {:.2f}: 2.5 (d_max + skin)), p'0 = {} kPa\n",
-                             particles, edge * 1e3, s.target_void_ratio.value_or(0.6), edge / plan.d_max,
-                             smallest_periodic_cell_edge(spec, plan) / plan.d_max, s.confining_stress / 1e3);
-    } else {
-      refuse_small_diameter_ratio(spec, plan);
-      specimen = fmt::format("  specimen: {} particles, D = {:.3f} mm, H = {:.3f} mm at e = {}, D/d_max = {:.2f} "
-                             "(criterion {}{}), p'0 = {} kPa\n",
-                             particles, plan.diameter * 1e3, plan.height * 1e3, s.target_void_ratio.value_or(0.6),
-                             plan.diameter_ratio, s.min_diameter_ratio,
-                             plan.diameter_ratio < s.min_diameter_ratio ? ", overridden" : "", s.confining_stress / 1e3);
-    }
+    const std::unique_ptr<TestWing> wing = make_wing(spec);
+    wing->refuse_unpreparable(plan);
+    specimen = "  specimen: " + wing->describe_plan(plan) + "\n";
   } else {
     const Simulation& state = start->sim();
     particles = state.particles.size();
@@ -110,8 +98,7 @@ void refuse_unpreparable_specimen(const ProtocolSpec& spec) {
   check_specimen_size(spec);  // before anything is drawn
   Random random{spec.specimen->seed};
   const SpecimenPlan plan = plan_specimen(spec, random);
-  if (spec.boundary == Boundary::periodic) refuse_small_cell(spec, plan);
-  else refuse_small_diameter_ratio(spec, plan);
+  make_wing(spec)->refuse_unpreparable(plan);
 }
 
 void validate_protocol_file(const std::string& file) { refuse_unpreparable_specimen(load_protocol(file)); }

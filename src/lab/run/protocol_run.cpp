@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "lab/checkpoint.hpp"
-#include "lab/periodic/cell_preparation.hpp"
-#include "lab/triaxial/preparation.hpp"
+#include "lab/preparation.hpp"
+#include "lab/run/wing_registry.hpp"
 #include "util/interrupt.hpp"
 
 namespace grainlab {
@@ -31,22 +31,17 @@ std::string read_text(const std::string& path) {
 TriaxialTest::TriaxialTest(ProtocolSpec spec, std::string output_directory)
     : spec_(std::make_unique<ProtocolSpec>(std::move(spec))),
       dir_(std::move(output_directory)),
-      wing_(spec_->boundary == Boundary::rigid_walls ? std::make_unique<TriaxialWing>(*spec_) : nullptr),
-      cell_(spec_->boundary == Boundary::periodic ? std::make_unique<PeriodicCellWing>(*spec_) : nullptr),
-      runner_(std::make_unique<StageRunner>(wing(), spec_->run, dir_, spec_->file)) {}
+      wing_(make_wing(*spec_)),
+      runner_(std::make_unique<StageRunner>(*wing_, spec_->run, dir_, spec_->file)) {}
 
-const TriaxialWing& TriaxialTest::cylinder() const {
-  if (!wing_) throw std::logic_error("TriaxialTest: the protocol's boundary is the periodic cell, not the cylinder");
-  return *wing_;
-}
-
-const PeriodicCellWing& TriaxialTest::cell() const {
-  if (!cell_) throw std::logic_error("TriaxialTest: the protocol's boundary is the cylinder, not the periodic cell");
-  return *cell_;
+std::string TriaxialTest::boundary_key() const {
+  for (const WingKind& kind : wing_kinds())
+    if (kind.boundary == spec_->boundary) return kind.key;
+  return "?";
 }
 
 void TriaxialTest::require_specimen(const char* what) const {
-  if (wing().model().particles.size() == 0)
+  if (wing_->model().particles.size() == 0)
     throw std::logic_error(fmt::format("TriaxialTest.{}: there is no specimen yet: run() prepares it (or loads the "
                                        "protocol's [start] state), load_start_state(path) loads a saved one", what));
 }
@@ -70,7 +65,7 @@ void TriaxialTest::load_protocol_start_state() {
 
 void TriaxialTest::adopt_loaded_state() {
   apply_run_settings(sim(), spec_->run);
-  apply_start_protocol(*spec_, sim(), wing_ ? wing_->lab.density_scaling : cell_->lab.density_scaling);
+  apply_start_protocol(*spec_, sim(), wing_->density_scaling());
 }
 
 int TriaxialTest::run() {
@@ -113,17 +108,7 @@ int TriaxialTest::run() {
 }
 
 int TriaxialTest::prepare_and_run(Clock::time_point start, bool resume_preparation) {
-  if (spec_->specimen && cell_) {
-    CellPreparation preparation(*spec_, *cell_, *runner_, quiet);
-    try {
-      runner_->set_preparation_report(preparation.run());
-    } catch (...) {
-      trials_ = preparation.trials;
-      throw;
-    }
-    trials_ = preparation.trials;
-    runner_->save_model_state(dir_ + "/consolidated.state");
-  } else if (spec_->specimen) {
+  if (spec_->specimen) {
     SpecimenPreparation preparation(*spec_, *wing_, *runner_, quiet);
     preparation.run_directory = dir_;
     preparation.resume = resume_preparation;

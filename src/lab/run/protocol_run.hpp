@@ -1,19 +1,20 @@
 #pragma once
-// A triaxial test protocol, run end to end: the cylinder wing or the periodic-cell wing (the
-// protocol's `boundary`) on the stage runner. Prepares a specimen (or loads a saved state), then
-// runs the stages in order, writing series.csv, summary.json, manifest.json, checkpoints and the
-// saved states of one run directory.
+// A test protocol, run end to end: the wing the protocol's `boundary` names (lab/run/wing_registry:
+// the cylinder or the periodic cell) on the stage runner. Prepares a specimen (lab/preparation,
+// the same for every wing) or loads a saved state, then runs the stages in order, writing
+// series.csv, summary.json, manifest.json, checkpoints and the saved states of one run directory.
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <typeinfo>
 #include <vector>
 
 #include "io/run_directory.hpp"
-#include "lab/stage_runner.hpp"
-#include "lab/periodic/cell_wing.hpp"
-#include "lab/triaxial/preparation.hpp"
+#include "lab/friction_search.hpp"
 #include "lab/protocol.hpp"
-#include "lab/triaxial/triaxial_wing.hpp"
+#include "lab/stage_runner.hpp"
+#include "lab/test_wing.hpp"
 
 namespace grainlab {
 
@@ -57,33 +58,32 @@ class TriaxialTest {
   const std::string& output_directory() const { return dir_; }
   const ProtocolSpec& protocol() const { return *spec_; }
   const std::vector<PreparationTrial>& trials() const { return trials_; }
-  // The cylinder's measures and lab state (std::logic_error in the periodic cell, and before a
-  // specimen is there).
-  TriaxialMeasures measure() const { return require_specimen("measure"), cylinder().measure(); }
-  const LabState& lab() const { return require_specimen("lab"), cylinder().lab; }
-  // The periodic cell's (std::logic_error with the cylinder, and before a specimen is there).
-  CellMeasures cell_measure() const { return require_specimen("cell_measure"), cell().measure(); }
-  const CellLabState& cell_lab() const { return require_specimen("cell_lab"), cell().lab; }
-  Simulation& sim() { return wing().model(); }
+  // The wing as its own type (TriaxialWing, PeriodicCellWing: its measures and lab state), for
+  // the bindings and tests: std::logic_error before a specimen is there, and when the protocol's
+  // boundary is another wing's. `what`: the caller's name, for the message.
+  template <class Wing>
+  const Wing& wing_as(const char* what) const {
+    require_specimen(what);
+    if (const auto* w = dynamic_cast<const Wing*>(wing_.get())) return *w;
+    throw std::logic_error(std::string("TriaxialTest.") + what + ": the protocol's boundary (" + boundary_key() +
+                           ") has another wing");
+  }
+  Simulation& sim() { return wing_->model(); }
   const std::vector<StageResult>& stage_results() const { return runner_->stage_results(); }
   bool quiet = false;      // no progress lines (tests)
   bool overwrite = false;  // run(): remove an earlier run's files from the output directory first
-  // The compaction-trial cache's directory (lab/triaxial/compaction_trial_cache.hpp), "": none.
-  // Cylinder preparations only; the results are the same with it or without.
+  // The compaction-trial cache's directory (lab/compaction_trial_cache.hpp), "": none. The
+  // results are the same with it or without.
   std::string trial_cache;
 
  private:
   std::unique_ptr<ProtocolSpec> spec_;  // stable address: the wing refers to it
   std::string dir_;
-  // One of the two, by the protocol's boundary.
-  std::unique_ptr<TriaxialWing> wing_;
-  std::unique_ptr<PeriodicCellWing> cell_;
+  std::unique_ptr<TestWing> wing_;  // the protocol's boundary's (lab/run/wing_registry)
   std::unique_ptr<StageRunner> runner_;
-  TestWing& wing() const { return wing_ ? static_cast<TestWing&>(*wing_) : *cell_; }
   void require_specimen(const char* what) const;
+  std::string boundary_key() const;
   void adopt_loaded_state();
-  const TriaxialWing& cylinder() const;
-  const PeriodicCellWing& cell() const;
   // From the preparation (or the start state) on: the stages, their records. `resume_preparation`:
   // the preparation continues from its checkpoint.
   int prepare_and_run(Clock::time_point start, bool resume_preparation);

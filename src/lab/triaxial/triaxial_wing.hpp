@@ -49,6 +49,19 @@ class TriaxialWing final : public TestWing {
   void read_lab_state(BinaryReader& in) override;
   void write_series_state(BinaryWriter& out) const override;
   void read_series_state(BinaryReader& in) override;
+  double density_scaling() const override { return lab.density_scaling; }
+
+  // Preparation (triaxial_specimen.cpp).
+  void refuse_unpreparable(const SpecimenPlan& plan) const override;
+  std::string describe_plan(const SpecimenPlan& plan) const override;
+  void begin_preparation(const SpecimenPlan& plan, nlohmann::json& report) override;
+  void place_specimen(const SpecimenPlan& plan, Random& random) override;
+  std::uint64_t growth_steps() const override;
+  void grow(std::uint64_t step) override;
+  void end_growth() override;
+  std::pair<double, double> void_ratios() const override;
+  std::string void_ratio_text(double chamber, double interior) const override;
+  std::string finish_preparation(nlohmann::json& report, const PreparationEnd& end) override;
 
  private:
   const ProtocolSpec& spec_;

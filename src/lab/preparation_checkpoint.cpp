@@ -1,8 +1,8 @@
-// The preparation's checkpoints (docs/runs.md): after the growth and after each compaction trial
-// the grown cloud, the trials so far and the best trial's end state, so that `grainlab resume`
-// continues the search; inside the growth and inside a trial the model as it is then, so that
-// a stop there loses no work.
-#include "lab/triaxial/preparation.hpp"
+// The preparation's checkpoints (docs/runs.md), for every wing: after the assembly is made (and
+// grown) and after each compaction trial the grown assembly, the trials so far and the best
+// trial's end state, so that `grainlab resume` continues the search; inside the growth and
+// inside a trial the model as it is then, so that a stop there loses no work.
+#include "lab/preparation.hpp"
 
 #include <filesystem>
 #include <fmt/format.h>
@@ -98,6 +98,12 @@ bool SpecimenPreparation::load_checkpoint(Saved& saved) {
   if (!quiet_)
     fmt::print("resuming the preparation from {}: {} compaction trials done\n", path, saved.trials.size());
   return true;
+}
+
+std::vector<char> SpecimenPreparation::lab_state_bytes() const {
+  BinaryWriter lab_bytes;
+  wing_.write_lab_state(lab_bytes);
+  return lab_bytes.bytes();
 }
 
 void SpecimenPreparation::restore_lab_state(const std::vector<char>& bytes) {

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "engine/simulation.hpp"
-#include "lab/triaxial/preparation.hpp"
+#include "lab/friction_search.hpp"
 
 namespace grainlab {
 

@@ -1,4 +1,4 @@
-#include "lab/triaxial/compaction_trial_cache.hpp"
+#include "lab/compaction_trial_cache.hpp"
 
 #include <unistd.h>
 
