@@ -115,6 +115,9 @@ nlohmann::json SpecimenPreparation::run() {
   // 4. The best trial's specimen, its strain references and measures (the wing's).
   sim = std::move(best);
   const std::string prepared = wing_.finish_preparation(report, {growth_total, random.state});
+  const auto [chamber, interior] = wing_.void_ratios();  // the cell's are equal: no wall layer
+  report["void_ratio_chamber"] = chamber;
+  report["void_ratio_interior"] = interior;
   report["time_step_s"] = sim.settings.time_step;
   report["trials"] = nlohmann::json::array();
   for (const auto& t : trials) report["trials"].push_back(trial_json(t));

@@ -111,8 +111,8 @@ class TestWing {
   virtual std::pair<double, double> void_ratios() const = 0;
   virtual std::string void_ratio_text(double chamber, double interior) const = 0;
   // The prepared specimen (the model holds the chosen trial's end state): strain references and
-  // the lab state's random state set, the report's measured keys written; returns the
-  // console's description of it.
+  // the lab state's random state set, the report's measured keys written (but the void ratios:
+  // the preparation writes those); returns the console's description of it.
   virtual std::string finish_preparation(nlohmann::json& report, const PreparationEnd& end) = 0;
 };
 

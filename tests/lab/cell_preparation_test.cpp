@@ -42,11 +42,7 @@ checkpoint_every = 5000
 )";
 }
 
-std::size_t count(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
-}
+using grainlab::test::count_occurrences;
 
 }  // namespace
 
@@ -59,7 +55,7 @@ TEST(CellPreparation, KilledInsideItsTrialsResumesBitIdentical) {
   ASSERT_EQ(shell(kGrainlab + " run " + d + "/cell.toml -o " + d + "/whole > " + d + "/whole.log 2>&1"), 0)
       << read(d + "/whole.log");
   const std::string whole_log = read(d + "/whole.log");
-  ASSERT_GE(count(whole_log, "compaction trial "), 3u) << "the search must take three trials at least: " << whole_log;
+  ASSERT_GE(count_occurrences(whole_log, "compaction trial "), 3u) << "the search must take three trials at least: " << whole_log;
   const std::string out = d + "/killed", progress = out + "/checkpoints/preparation-progress.state",
                     grown = out + "/checkpoints/preparation.state";
   {
@@ -69,12 +65,12 @@ TEST(CellPreparation, KilledInsideItsTrialsResumesBitIdentical) {
     run.signal(SIGKILL);
     EXPECT_EQ(run.wait(20), 128 + SIGKILL);
   }
-  EXPECT_EQ(count(read(out + ".log"), "compaction trial "), 0u) << "killed after the first trial: " << read(out + ".log");
+  EXPECT_EQ(count_occurrences(read(out + ".log"), "compaction trial "), 0u) << "killed after the first trial: " << read(out + ".log");
   {
     grainlab::test::Child run({kGrainlab, "resume", out}, out + ".resume1.log");
     // Past the first trial (its end state saved as the best so far), into the next one.
     ASSERT_TRUE(grainlab::test::wait_until(
-        [&] { return count(read(out + ".resume1.log"), "compaction trial 2: friction") > 0 || exists(out + "/summary.json"); }, 120));
+        [&] { return count_occurrences(read(out + ".resume1.log"), "compaction trial 2: friction") > 0 || exists(out + "/summary.json"); }, 120));
     run.signal(SIGKILL);
     EXPECT_EQ(run.wait(20), 128 + SIGKILL);
   }
@@ -108,9 +104,9 @@ TEST(CellPreparation, ASecondSpecimenTakesTheSharedTrialsAndEndsBitIdentical) {
   ASSERT_EQ(run("b", cache), 0) << read(d + "/b.log");
   ASSERT_EQ(run("b-alone", ""), 0) << read(d + "/b-alone.log");
   const std::string b_log = read(d + "/b.log");
-  EXPECT_EQ(count(read(d + "/a.log"), "compaction trial "), 2u) << read(d + "/a.log");
-  EXPECT_EQ(count(b_log, "(from the compaction-trial cache)"), 2u) << b_log;
-  EXPECT_GE(count(b_log, "compaction trial "), 3u) << b_log;
+  EXPECT_EQ(count_occurrences(read(d + "/a.log"), "compaction trial "), 2u) << read(d + "/a.log");
+  EXPECT_EQ(count_occurrences(b_log, "(from the compaction-trial cache)"), 2u) << b_log;
+  EXPECT_GE(count_occurrences(b_log, "compaction trial "), 3u) << b_log;
   EXPECT_TRUE(read(d + "/b/consolidated.state") == read(d + "/b-alone/consolidated.state"));
   EXPECT_TRUE(read(d + "/b/series.csv") == read(d + "/b-alone/series.csv"));
 }

@@ -26,11 +26,7 @@ std::string search(double e0) {
   return specimen;
 }
 
-std::size_t count(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
-}
+using grainlab::test::count_occurrences;
 
 }  // namespace
 
@@ -58,12 +54,12 @@ TEST(CompactionTrialCache, ASecondSpecimenTakesTheSharedTrialsAndEndsBitIdentica
   // Expected: b's first two trials (friction 0 and 0.3) from the cache, at another thread count;
   // its later trials computed; its specimen and series those of b without the cache, byte for byte.
   const std::string b_log = read(d + "/b.log");
-  EXPECT_EQ(count(b_log, "(from the compaction-trial cache)"), 2u) << b_log;
-  EXPECT_GE(count(b_log, "compaction trial 3"), 1u) << b_log;
+  EXPECT_EQ(count_occurrences(b_log, "(from the compaction-trial cache)"), 2u) << b_log;
+  EXPECT_GE(count_occurrences(b_log, "compaction trial 3"), 1u) << b_log;
   EXPECT_TRUE(read(d + "/b/consolidated.state") == read(d + "/b-alone/consolidated.state"));
   EXPECT_TRUE(read(d + "/b/series.csv") == read(d + "/b-alone/series.csv"));
   EXPECT_NE(read(d + "/b/summary.json").find("\"from_cache\": true"), std::string::npos);
   // Another p'0 is another trial: nothing taken from the cache.
-  EXPECT_EQ(count(read(d + "/c.log"), "(from the compaction-trial cache)"), 0u) << read(d + "/c.log");
-  EXPECT_EQ(count(read(d + "/a.log"), "(from the compaction-trial cache)"), 0u) << read(d + "/a.log");
+  EXPECT_EQ(count_occurrences(read(d + "/c.log"), "(from the compaction-trial cache)"), 0u) << read(d + "/c.log");
+  EXPECT_EQ(count_occurrences(read(d + "/a.log"), "(from the compaction-trial cache)"), 0u) << read(d + "/a.log");
 }

@@ -72,8 +72,9 @@ TEST(StudyFaithful, TheQuickVariantRunsAndReportsTheChamberReading) {
   EXPECT_DOUBLE_EQ(specimen.at("void_ratio_chamber").get<double>(), preparation.at("void_ratio_chamber").get<double>());
   // The densest and loosest trials are read in the target's definition: the chamber void ratio.
   for (const nlohmann::json& trial : preparation.at("trials")) {
-    if (trial.at("compaction_friction").get<double>() == 0.0)
+    if (trial.at("compaction_friction").get<double>() == 0.0) {
       EXPECT_DOUBLE_EQ(specimen.at("e_densest").get<double>(), trial.at("void_ratio_chamber").get<double>());
+    }
   }
   EXPECT_EQ(report.at("tests").size(), 3u);
   EXPECT_TRUE(std::filesystem::is_regular_file(d + "/report/reproduction.md"));

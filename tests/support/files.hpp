@@ -17,6 +17,13 @@ inline std::string temp_folder(const std::string& name) {
   return dir.string();
 }
 
+// How often `what` occurs in `text` (overlapping occurrences counted).
+inline std::size_t count_occurrences(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
 inline std::string read_file(const std::string& path) {
   std::ifstream in(path);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -121,9 +121,6 @@ std::string PeriodicCellWing::finish_preparation(nlohmann::json& report, const P
   lab.random_state = end.random_state;
   const CellMeasures m = measure();
   const Anisotropy fabric = measure_anisotropy(sim, m.stress_contacts);
-  // No wall layer: the chamber and interior void ratios are both the cell's.
-  report["void_ratio_chamber"] = m.void_ratio;
-  report["void_ratio_interior"] = m.void_ratio;
   report["deviatoric_fabric"] = fabric.fabric_deviatoric;
   report["p_contacts_kPa"] = m.contacts.mean / kPa;
   report["coordination"] = m.coordination;

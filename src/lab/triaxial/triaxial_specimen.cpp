@@ -144,8 +144,6 @@ std::string TriaxialWing::finish_preparation(nlohmann::json& report, const Prepa
   const TriaxialMeasures m = measure();
   const Anisotropy fabric = measure_anisotropy(sim, m.stress_contacts);
   report["growth_steps"] = end.growth_steps;
-  report["void_ratio_chamber"] = m.void_ratio_chamber;
-  report["void_ratio_interior"] = m.void_ratio_interior;
   report["target_definition"] = s.target_is_interior ? "interior" : "chamber";
   report["deviatoric_fabric"] = fabric.fabric_deviatoric;
   report["p_walls_kPa"] = m.walls.mean / kPa;
