@@ -44,8 +44,7 @@ TEST(CompactionTrialCache, ASecondSpecimenTakesTheSharedTrialsAndEndsBitIdentica
   std::ofstream(d + "/c.toml") << other_stress;
   const std::string cache = " --trial-cache " + d + "/cache";
   auto run = [&](const std::string& name, const std::string& options) {
-    return shell(kGrainlab + " run " + d + "/" + name + ".toml -o " + d + "/" + name + options + " > " + d + "/" + name +
-                 ".log 2>&1");
+    return grainlab::test::run_named_protocol(d, name, options);
   };
   ASSERT_EQ(run("a", cache), 0) << read(d + "/a.log");
   ASSERT_EQ(run("b", cache), 0) << read(d + "/b.log");

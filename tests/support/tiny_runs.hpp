@@ -45,6 +45,12 @@ inline int run_grainlab_logged(const std::string& folder, const std::string& arg
   return code;
 }
 
+// `grainlab run FOLDER/NAME.toml -o FOLDER/NAME OPTIONS`, its output into FOLDER/NAME.log: the exit code.
+inline int run_named_protocol(const std::string& folder, const std::string& name, const std::string& options = "") {
+  return shell(kGrainlab + " run " + folder + "/" + name + ".toml -o " + folder + "/" + name + options + " > " + folder +
+               "/" + name + ".log 2>&1");
+}
+
 // A protocol from the tiny specimen's state: one drained stage of `steps` steps, then `extra`.
 inline std::string tiny_protocol(int steps = 600, const std::string& extra = "") {
   return "[start]\nstate = \"" + tiny_consolidated_state() + "\"\n" +
