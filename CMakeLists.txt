@@ -69,6 +69,7 @@ add_library(grainlab_engine
   src/engine/model_checks.cpp
   src/util/simd_level.cpp
   src/util/build_info.cpp
+  src/util/host_info.cpp
 )
 target_include_directories(grainlab_engine PUBLIC src)
 if(GRAINLAB_SIMD_MULTILEVEL)

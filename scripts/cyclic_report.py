@@ -97,7 +97,7 @@ def write(state, jobs, runs, specimens, out, fig_dir, fig_rel, unfinished, finit
     L = [f"# {state.get('title') or 'grainlab study'}: cyclic resistance report\n",
          "Written by `scripts/study_report.py` from the study directory "
          f"(`grainlab study`, {len(jobs)} of {len(state['jobs'])} jobs, wall-clock "
-         f"{fmt(state.get('wall_seconds', 0) / 60, 1)} min on the machine that ran it). Every number is read from "
+         f"{fmt(state.get('wall_seconds', 0) / 60, 1)} min on {report_costs.hosts_text(jobs, runs)}). Every number is read from "
          "the jobs' `summary.json` (its stages' `cycles`, the rows of `cycles.csv`) and `protocol.toml`.\n"]
     if unfinished:
         L.append(f"**Partial report: {len(unfinished)} of {len(state['jobs'])} jobs have not finished** "

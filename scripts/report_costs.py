@@ -35,13 +35,28 @@ def job_cost(run_dir, job):
             "cached_trials": cached}
 
 
+def hosts_text(jobs, runs):
+    """The machines the jobs ran on, from their manifests' "host" (util/host_info.hpp): "AMD EPYC
+    (family 25, model 1), 2 cores", or each with its count of jobs when they differ. A manifest
+    written before manifests named their machine counts as "a machine its manifest does not name"."""
+    counts = {}
+    for j in jobs:
+        host = (_load(os.path.join(runs[j["name"]], "manifest.json")).get("host") or {}).get("text")
+        key = host or "a machine its manifest does not name"
+        counts[key] = counts.get(key, 0) + 1
+    if len(counts) == 1:
+        return next(iter(counts))
+    return "; ".join(f"{host} ({n} job{'' if n == 1 else 's'})" for host, n in counts.items()) or "no machine (no job ran)"
+
+
 def cost_section(jobs, runs, study_wall_seconds):
     """The report's 'Wall-clock time' section and its rows."""
     rows = []
     out = ["## Wall-clock time\n",
            "Each job's wall-clock time (all its sessions), its steps (a preparation's compaction trials, a test's "
            "stages; trials taken from the compaction-trial cache are counted under 'cached', not in the steps) and the "
-           "rate it ran at, µs per particle-step, as run: beside the study's other jobs on the same machine.\n",
+           "rate it ran at, µs per particle-step, as run: beside the study's other jobs on the same machine. "
+           f"The jobs ran on {hosts_text(jobs, runs)}.\n",
            "| job | kind | particles | threads | steps | cached trials | wall-clock (s) | µs per particle-step |",
            "|---|---|---|---|---|---|---|---|"]
     for j in jobs:

@@ -305,8 +305,8 @@ def main(argv):
     L = []
     L.append(f"# {state.get('title') or 'grainlab study'}: reproduction report\n")
     L.append("Written by `scripts/study_report.py` from the study directory "
-             f"(`grainlab study`, {len(jobs)} of {len(state['jobs'])} jobs, wall-clock {fmt(state.get('wall_seconds', 0) / 60, 1)} min on the "
-             "machine that ran it). Every number below is read from the jobs' `summary.json` and `series.csv`; "
+             f"(`grainlab study`, {len(jobs)} of {len(state['jobs'])} jobs, wall-clock {fmt(state.get('wall_seconds', 0) / 60, 1)} min on "
+             f"{report_costs.hosts_text(jobs, runs)}). Every number below is read from the jobs' `summary.json` and `series.csv`; "
              "the paper's values come from the study file's `[report.paper]` table.\n")
     if unfinished:
         L.append(f"**Partial report: {len(unfinished)} of {len(state['jobs'])} jobs have not finished** "

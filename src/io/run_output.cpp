@@ -1,6 +1,7 @@
 #include "io/run_output.hpp"
 
 #include "util/build_info.hpp"
+#include "util/host_info.hpp"
 #include "util/simd_level.hpp"
 
 #include "engine/contact_view.hpp"
@@ -136,6 +137,10 @@ nlohmann::json manifest_base(const std::string& input_file, const Simulation& si
   m["build"] = {{"version", build.version},       {"commit", build.commit},
                 {"compiler", build.compiler},     {"build_type", build.build_type},
                 {"simd_levels", build.simd_levels}, {"simd_level", simd_level_name(simd_level())}};
+  // The machine it ran on, so that every time in a report names its CPU (util/host_info.hpp).
+  const HostInfo host = host_info();
+  m["host"] = {{"cpu", host.cpu}, {"cpu_family", host.cpu_family}, {"cpu_model", host.cpu_model},
+               {"cores", host.cores}, {"text", host_text(host)}};
   m["command"] = "run";
   m["input_file"] = input_file;
   m["input"] = text.str();

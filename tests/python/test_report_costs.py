@@ -41,3 +41,21 @@ def test_steps_and_rate_of_a_preparation_and_a_test(tmp_path):
 def test_a_job_without_outputs_has_no_rate(tmp_path):
     c = report_costs.job_cost(str(tmp_path / "missing"), {"kind": "test", "wall_seconds": 1.0})
     assert c["steps"] == 0 and c["us_per_particle_step"] is None
+
+
+def test_the_section_names_the_machines_the_jobs_ran_on(tmp_path):
+    """The manifests' "host" text, once when every job ran on one machine, with each machine's count
+    of jobs when they differ; a manifest without it (older runs) is said to name none."""
+    zen3 = {"text": "AMD EPYC (family 25, model 1), 2 cores"}
+    xeon = {"text": "Intel Xeon (family 6, model 143), 2 cores"}
+    runs = {"a": _run_dir(tmp_path, "a", {"particles": 10, "host": zen3}, {"stages": []}),
+            "b": _run_dir(tmp_path, "b", {"particles": 10, "host": zen3}, {"stages": []}),
+            "c": _run_dir(tmp_path, "c", {"particles": 10, "host": xeon}, {"stages": []}),
+            "d": _run_dir(tmp_path, "d", {"particles": 10}, {"stages": []})}
+    job = lambda name: {"name": name, "kind": "test", "wall_seconds": 1.0}  # noqa: E731
+    assert report_costs.hosts_text([job("a"), job("b")], runs) == zen3["text"]
+    assert report_costs.hosts_text([job("a"), job("b"), job("c")], runs) == (
+        zen3["text"] + " (2 jobs); " + xeon["text"] + " (1 job)")
+    assert report_costs.hosts_text([job("d")], runs) == "a machine its manifest does not name"
+    section, _ = report_costs.cost_section([job("a"), job("b")], runs, 2.0)
+    assert "The jobs ran on " + zen3["text"] + "." in "\n".join(section)
