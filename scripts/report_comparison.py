@@ -32,13 +32,15 @@ def _range(v):
 
 def comparison_rows(specimens, tests, lines, paper):
     """Rows (quantity, where, paper, grainlab, verdict) for every number the paper gives; e0 is met
-    within the specimen's own void_ratio_tolerance."""
+    within the specimen's own void_ratio_tolerance, in the definition its target was given in
+    (chamber or interior: target_definition, interior when absent)."""
     rows = []
     for s in specimens.values():
-        target, e = s.get("target_void_ratio"), s.get("void_ratio_interior")
+        definition = "chamber" if s.get("target_definition") == "chamber" else "interior"
+        target, e = s.get("target_void_ratio"), s.get("void_ratio_" + definition)
         tolerance = s.get("void_ratio_tolerance", 0.003)
         if target is not None and e is not None:
-            rows.append(("e0 (interior)", s["name"], f"{target:.3f} ± {tolerance:g}", _num(e, 4),
+            rows.append((f"e0 ({definition})", s["name"], f"{target:.3f} ± {tolerance:g}", _num(e, 4),
                          _verdict(e, target - tolerance, target + tolerance, 4)))
     if "fabric_deviatoric" in paper:
         phi = float(paper["fabric_deviatoric"])

@@ -54,6 +54,12 @@ def row_at_step(rows, step):
     return best
 
 
+def first_row_from(rows, step):
+    """The first series row at or after `step` (a stage starts between rows: its first row, where
+    the row before belongs to the stage before it)."""
+    return next((r for r in rows if int(r["step"]) >= int(step)), None)
+
+
 def eta(row, which):
     p, q = row.get(f"p_{which}_kPa", math.nan), row.get(f"q_{which}_kPa", math.nan)
     return q / p if p and math.isfinite(p) and p != 0 else math.nan
@@ -76,9 +82,10 @@ def fmt(v, digits=3):
     return f"{v:.{digits}f}"
 
 
-def state_of(rows, step):
-    """p', q, eta from walls, particle-particle contacts (chamber volume) and the interior region."""
-    r = row_at_step(rows, step) if step is not None else None
+def state_of(rows, step, first_from=False):
+    """p', q, eta from walls, particle-particle contacts (chamber volume) and the interior region, at
+    the row of `step` (or the last before it; with `first_from`, the first at or after it)."""
+    r = None if step is None else first_row_from(rows, step) if first_from else row_at_step(rows, step)
     if r is None:
         return None
     out = {"step": int(r["step"]), "time_s": r["time_s"], "void_ratio": r["void_ratio"],
@@ -250,7 +257,8 @@ def main(argv):
              "wall_seconds": j["wall_seconds"], "warnings": summary.get("warnings", [])}
         if csd:
             t["stop_reason"] = csd.get("stop_reason")
-            t["csd_start"] = state_of(rows, (csd.get("start") or {}).get("step"))
+            # The CSD stage's first row: the held q (the row before is the drained stage's, below it).
+            t["csd_start"] = state_of(rows, (csd.get("start") or {}).get("step"), first_from=True)
             inst = csd.get("instability") or {}
             sustained, first = inst.get("sustained"), inst.get("first_negative")
             t["onset"] = state_of(rows, sustained["step"]) if sustained else None

@@ -29,6 +29,11 @@ def test_rows_cover_every_paper_quantity():
              "coordination_at_onset": 4.8, "instability_line": 0.75}
     rows = {(q, w): v for q, w, _, _, v in report_comparison.comparison_rows(specimens, tests, lines, paper)}
     assert rows[("e0 (interior)", "dense")] == "**outside by +0.0011**"  # 0.5661 > 0.562 + 0.003
+    # A target over the chamber is compared with the chamber void ratio.
+    chamber = {"c": {"name": "c", "target_void_ratio": 0.562, "target_definition": "chamber", "void_ratio_chamber": 0.5593,
+                     "void_ratio_interior": 0.5233, "void_ratio_tolerance": 0.003}}
+    chamber_rows = {(q, w): v for q, w, _, _, v in report_comparison.comparison_rows(chamber, [], {}, {})}
+    assert chamber_rows == {("e0 (chamber)", "c"): "inside"}
     assert rows[("Φ1−Φ3 before shearing", "dense")] == "inside"
     assert rows[("η_CSD (walls)", "t150")] == "**outside by +0.003**"
     assert rows[("η at the onset (walls)", "t150")] == "inside"
