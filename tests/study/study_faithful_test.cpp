@@ -76,6 +76,12 @@ TEST(StudyFaithful, TheQuickVariantRunsAndReportsTheChamberReading) {
       EXPECT_DOUBLE_EQ(specimen.at("e_densest").get<double>(), trial.at("void_ratio_chamber").get<double>());
     }
   }
-  EXPECT_EQ(report.at("tests").size(), 3u);
+  // The interior reading's specimen: its densest trial read over the interior.
+  const nlohmann::json& interior = report.at("specimens").at("p200-e0562-interior");
+  EXPECT_EQ(interior.at("target_definition"), "interior");
+  const nlohmann::json interior_prep = load(d + "/runs/prepare-p200-e0562-interior/summary.json").at("preparation");
+  EXPECT_DOUBLE_EQ(interior.at("e_densest").get<double>(),
+                   interior_prep.at("trials").at(0).at("void_ratio_interior").get<double>());
+  EXPECT_EQ(report.at("tests").size(), 12u);  // the q-series of three seeds and of the interior reading
   EXPECT_TRUE(std::filesystem::is_regular_file(d + "/report/reproduction.md"));
 }

@@ -65,8 +65,8 @@ class TriaxialTest {
   const Wing& wing_as(const char* what) const {
     require_specimen(what);
     if (const auto* w = dynamic_cast<const Wing*>(wing_.get())) return *w;
-    throw std::logic_error(std::string("TriaxialTest.") + what + ": the protocol's boundary (" + boundary_key() +
-                           ") has another wing");
+    throw std::logic_error(std::string("TriaxialTest.") + what + ": not available with boundary = \"" + boundary_key() +
+                           "\" (another wing's measure)");
   }
   Simulation& sim() { return wing_->model(); }
   const std::vector<StageResult>& stage_results() const { return runner_->stage_results(); }
