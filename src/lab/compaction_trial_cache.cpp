@@ -21,7 +21,8 @@ std::uint64_t bits_of(double x) { return std::bit_cast<std::uint64_t>(x); }
 std::string trial_relevant_protocol(const std::string& protocol_text) {
   toml::table t = toml::parse(protocol_text);
   if (toml::table* s = t["specimen"].as_table())
-    for (const char* key : {"target_void_ratio", "void_ratio_tolerance", "max_trials", "densest_if_unreachable"})
+    for (const char* key : {"target_void_ratio", "void_ratio_definition", "void_ratio_tolerance", "max_trials",
+                            "densest_if_unreachable"})
       s->erase(key);
   if (toml::table* s = t["simulation"].as_table()) s->erase("threads");
   if (toml::table* s = t["output"].as_table())

@@ -34,7 +34,8 @@ class CompactionTrialCache {
 };
 
 // The protocol's text without what does not change a compaction trial: the friction search's own
-// keys (specimen.target_void_ratio, void_ratio_tolerance, max_trials, densest_if_unreachable),
+// keys (specimen.target_void_ratio, void_ratio_definition, void_ratio_tolerance, max_trials,
+// densest_if_unreachable),
 // the thread count and the output's progress and checkpoint intervals; comments and layout
 // dropped (toml++'s canonical form).
 std::string trial_relevant_protocol(const std::string& protocol_text);

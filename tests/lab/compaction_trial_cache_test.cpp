@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include "lab/compaction_trial_cache.hpp"
 #include "support/files.hpp"
 #include "support/process.hpp"
 #include "support/tiny_runs.hpp"
@@ -61,4 +62,22 @@ TEST(CompactionTrialCache, ASecondSpecimenTakesTheSharedTrialsAndEndsBitIdentica
   // Another p'0 is another trial: nothing taken from the cache.
   EXPECT_EQ(count_occurrences(read(d + "/c.log"), "(from the compaction-trial cache)"), 0u) << read(d + "/c.log");
   EXPECT_EQ(count_occurrences(read(d + "/a.log"), "(from the compaction-trial cache)"), 0u) << read(d + "/a.log");
+}
+
+// The key leaves out what only the friction search reads (the target, which void ratio it means,
+// its tolerance, its trial budget, its fallback), the thread count and the output's clocks, and
+// keeps everything a trial's bits depend on.
+TEST(CompactionTrialCache, TheKeyLeavesOutOnlyWhatNoTrialDependsOn) {
+  const std::string base = "[specimen]\nparticles = 400\np0_kPa = 200.0\n[simulation]\ntime_step_factor = 0.5\n";
+  const std::string same = grainlab::trial_relevant_protocol(base);
+  EXPECT_EQ(grainlab::trial_relevant_protocol(
+                "# a comment\n[specimen]\nparticles = 400\np0_kPa = 200.0\ntarget_void_ratio = 0.562\n"
+                "void_ratio_definition = \"interior\"\nvoid_ratio_tolerance = 0.01\nmax_trials = 4\n"
+                "densest_if_unreachable = true\n[simulation]\ntime_step_factor = 0.5\nthreads = 3\n"
+                "[output]\nprogress_seconds = 1.0\ncheckpoint_minutes = 2.0\n"),
+            same);
+  EXPECT_NE(grainlab::trial_relevant_protocol(base + "local_damping = 0.2\n"), same);
+  std::string other_stress = base;
+  other_stress.replace(other_stress.find("p0_kPa = 200.0"), 14, "p0_kPa = 150.0");
+  EXPECT_NE(grainlab::trial_relevant_protocol(other_stress), same);
 }
