@@ -15,7 +15,7 @@
 
 using namespace grainlab::test;
 
-TEST(Version, TheCommandAndEveryManifestNameTheirBuild) {
+TEST(Version, TheCommandAndEveryManifestNameTheirBuildAndMachine) {
   const std::string folder = temp_folder("grainlab-version-tests");
   ASSERT_EQ(shell(kGrainlab + " --version > " + folder + "/version.txt 2>&1"), 0);
   const std::string text = read_file(folder + "/version.txt");
@@ -41,16 +41,12 @@ TEST(Version, TheCommandAndEveryManifestNameTheirBuild) {
   EXPECT_EQ(manifest.at("build").at("compiler"), build.compiler);
   EXPECT_EQ(manifest.at("build").at("build_type"), build.build_type);
   EXPECT_EQ(manifest.at("build").at("simd_levels"), build.simd_levels);
-}
 
-// Every manifest names the machine (util/host_info.hpp): the CPU as /proc/cpuinfo's first
-// processor gives it ("model name", or the ARM implementer and part), and the logical cores.
-TEST(Version, EveryManifestNamesTheCpuItRanOn) {
-  const std::string folder = temp_folder("grainlab-host-tests");
+  // The machine too (util/host_info.hpp): the CPU as /proc/cpuinfo's first processor gives it
+  // ("model name", or the ARM implementer and part), and the logical cores.
   const grainlab::HostInfo host = grainlab::host_info();
   const std::string cpuinfo = read_file("/proc/cpuinfo");
-  const std::size_t name = cpuinfo.find("model name");
-  if (name != std::string::npos) {
+  if (const std::size_t name = cpuinfo.find("model name"); name != std::string::npos) {
     const std::size_t colon = cpuinfo.find(':', name), end = cpuinfo.find('\n', name);
     EXPECT_EQ(host.cpu, cpuinfo.substr(colon + 2, end - colon - 2));
     EXPECT_GE(host.cpu_family, 0);
@@ -58,15 +54,9 @@ TEST(Version, EveryManifestNamesTheCpuItRanOn) {
   }
   EXPECT_NE(host.cpu, "");
   EXPECT_GE(host.cores, 1u);
-  const std::string run = folder + "/run";
-  std::filesystem::remove_all(run);
-  ASSERT_EQ(shell(kGrainlab + " run " + write_file(folder, "tiny.toml", tiny_protocol(10)) + " -o " + run + " > " + folder +
-                  "/run.log 2>&1"),
-            0)
-      << read_file(folder + "/run.log");
-  const nlohmann::json manifest = nlohmann::json::parse(read_file(run + "/manifest.json"));
   EXPECT_EQ(manifest.at("host").at("cpu"), host.cpu);
   EXPECT_EQ(manifest.at("host").at("cores"), host.cores);
   EXPECT_EQ(manifest.at("host").at("text"), grainlab::host_text(host));
   std::printf("  host: %s\n", grainlab::host_text(host).c_str());
 }
+

@@ -43,6 +43,7 @@ checkpoint_every = 5000
 }
 
 using grainlab::test::count_occurrences;
+using grainlab::test::run_named_protocol;
 
 }  // namespace
 
@@ -96,9 +97,7 @@ TEST(CellPreparation, ASecondSpecimenTakesTheSharedTrialsAndEndsBitIdentical) {
   std::ofstream(d + "/b.toml") << cell_search(0.64, 0.006) << "[simulation]\nthreads = 2\n";
   std::ofstream(d + "/b-alone.toml") << cell_search(0.64, 0.006);
   const std::string cache = " --trial-cache " + d + "/cache";
-  auto run = [&](const std::string& name, const std::string& options) {
-    return grainlab::test::run_named_protocol(d, name, options);
-  };
+  const auto run = [&](const char* name, const std::string& options) { return run_named_protocol(d, name, options); };
   ASSERT_EQ(run("a", cache), 0) << read(d + "/a.log");
   ASSERT_EQ(run("b", cache), 0) << read(d + "/b.log");
   ASSERT_EQ(run("b-alone", ""), 0) << read(d + "/b-alone.log");

@@ -28,6 +28,7 @@ std::string search(double e0) {
 }
 
 using grainlab::test::count_occurrences;
+using grainlab::test::run_named_protocol;
 
 }  // namespace
 
@@ -44,9 +45,7 @@ TEST(CompactionTrialCache, ASecondSpecimenTakesTheSharedTrialsAndEndsBitIdentica
   other_stress.replace(other_stress.find("p0_kPa = 200.0"), 14, "p0_kPa = 150.0");
   std::ofstream(d + "/c.toml") << other_stress;
   const std::string cache = " --trial-cache " + d + "/cache";
-  auto run = [&](const std::string& name, const std::string& options) {
-    return grainlab::test::run_named_protocol(d, name, options);
-  };
+  const auto run = [&](const char* name, const std::string& options) { return run_named_protocol(d, name, options); };
   ASSERT_EQ(run("a", cache), 0) << read(d + "/a.log");
   ASSERT_EQ(run("b", cache), 0) << read(d + "/b.log");
   ASSERT_EQ(run("b-alone", ""), 0) << read(d + "/b-alone.log");
