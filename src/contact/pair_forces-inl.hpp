@@ -53,9 +53,42 @@ template <class SlotOf>
   }
 }
 
+// Where a pass that keeps its per-pair results writes them (PairContactResults, by list position).
+struct ResultArrays {
+  Vec3 *force_on_j, *torque_i, *torque_j;
+  double *overlap, *normal_force, *normal_stiffness;
+  std::uint8_t* touching;
+};
+
+// The resolved batch's pairs [0, count) into the results at list positions pair_of(m): what
+// evaluate_pair_contacts computes for them from the positions and the stored history, which
+// are the step's own (the same operations: contact/pair_forces.cpp).
+template <class PairOf>
+[[gnu::always_inline]] inline void record_batch(const PairBatch& __restrict b, int count, const ResultArrays& out,
+                                                PairOf&& pair_of) {
+  for (int m = 0; m < count; ++m) {
+    const std::uint32_t k = pair_of(m);
+    out.force_on_j[k] = {b.force_x[m], b.force_y[m], b.force_z[m]};
+    out.torque_i[k] = {b.torque_i_x[m], b.torque_i_y[m], b.torque_i_z[m]};
+    out.torque_j[k] = {b.torque_j_x[m], b.torque_j_y[m], b.torque_j_z[m]};
+    out.overlap[k] = b.overlap[m], out.normal_force[k] = b.normal_force[m];
+    out.normal_stiffness[k] = b.normal_stiffness[m];
+    out.touching[k] = b.touching[m] != 0.0;
+  }
+}
+
+// Adds the resolved batch's touching pairs [0, count) to the stress sums, in list order.
+[[gnu::always_inline]] inline void add_stress_terms(const PairBatch& __restrict b, int count, PairStressSums& sums) {
+  for (int m = 0; m < count; ++m)
+    if (b.touching[m] != 0.0)
+      sums.add({b.branch_x[m], b.branch_y[m], b.branch_z[m]}, {b.force_x[m], b.force_y[m], b.force_z[m]},
+               b.normal_stiffness[m]);
+}
+
 template <class Law, bool Dashpot, bool Periodic, bool Uniform, bool Rolling>
 double accumulate(Particles& particles, const ContactPropertyTable& table, const ContactProperties& uniform, double dt,
-                  NeighborList& list, CrossPairForces& deferred, bool select_touching_pairs, int threads) {
+                  NeighborList& list, CrossPairForces& deferred, bool select_touching_pairs, int threads,
+                  PairContactResults* results, PairStressSums* stress_sums) {
   const std::size_t n = particles.size();
   const ParticleView p(particles);
   Vec3* __restrict force = particles.force.data();
@@ -70,6 +103,20 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   const PeriodicBox box = list.periodic_box.value_or(PeriodicBox{});
   const bool deforming = box.deforming();
   const std::size_t block = list.block_size;
+  const int team = team_size(threads);
+  const bool in_parallel = list.block_count() > 1 && n >= kParallelThreshold && team > 1;
+  // The stress sums, when asked for and the blocks run in order: then the running sum over the
+  // blocks' batches is the list-order sum (a local copy, kept in registers, per block).
+  PairStressSums* const sums = in_parallel ? nullptr : stress_sums;
+  if (sums) *sums = PairStressSums{};
+  // The per-pair results, when the caller keeps them (else nothing is written).
+  const bool record = results != nullptr;
+  ResultArrays out{};
+  if (record) {
+    results->resize(list.pair_count());
+    out = {results->force_on_j.data(), results->torque_i.data(), results->torque_j.data(), results->overlap.data(),
+           results->normal_force.data(), results->normal_stiffness.data(), results->touching.data()};
+  }
 
   const std::uint32_t* __restrict block_first_cross = list.block_first_cross.data();
   const ContactPropertyTable* properties = &table;
@@ -98,6 +145,7 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
     const auto [lo, hi, first_slot, k_end] = start_block(blk);
     std::uint32_t slot = first_slot;
     double slip_work = 0.0;
+    PairStressSums stress = sums ? *sums : PairStressSums{};
     for (std::uint32_t k0 = row_start[lo]; k0 < k_end; k0 += kBatch) {
       const int count = static_cast<int>(std::min<std::uint32_t>(kBatch, k_end - k0));
       // 1. Gather: each pair's indices and scalars, then its 3-vectors.
@@ -136,10 +184,13 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
       for (; m < count; ++m) shear[k0 + m] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
       if constexpr (Rolling)
         for (m = 0; m < count; ++m) rolling[k0 + m] = rolling_lane(b, m);
+      if (record) record_batch(b, count, out, [k0](int m) { return k0 + static_cast<std::uint32_t>(m); });
+      if (sums) add_stress_terms(b, count, stress);
       add_batch(b, count, first, second, hi, force, torque, deferred_force, deferred_torque,
                 [&slot](int, bool crossing) { return crossing ? slot++ : slot; }, slip_work);
     }
     block_slip_work[blk] = slip_work;
+    if (sums) *sums = stress;
   };
   // The same sums over the touching pairs only (contact/touching_pairs.hpp), for a loose list.
   std::uint32_t* __restrict block_touching = deferred.block_touching.data();
@@ -148,9 +199,12 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
     std::uint32_t slot = first_slot;
     double slip_work = 0.0;
     std::uint32_t touching_count = 0;
+    PairStressSums stress = sums ? *sums : PairStressSums{};
     TouchingPairs<kBatch> t;
     Vec3 history[kBatch];
     RollingHistory rolling_in[Rolling ? kBatch : 1];
+    if (record)  // the open pairs: only the flag is read (the contact view)
+      std::fill(out.touching + row_start[lo], out.touching + k_end, std::uint8_t{0});
     for (std::uint32_t k = row_start[lo]; k < k_end; k += 8) {
       const int chunk = static_cast<int>(std::min<std::uint32_t>(8, k_end - k));
       slot = select_touching<Periodic>(p, box, pair_first, partner, k, chunk, static_cast<std::uint32_t>(hi), slot,
@@ -172,10 +226,13 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
       for (int m = 0; m < count; ++m) shear[t.pair[m]] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
       if constexpr (Rolling)
         for (int m = 0; m < count; ++m) rolling[t.pair[m]] = rolling_lane(b, m);
+      if (record) record_batch(b, count, out, [&t](int m) { return t.pair[m]; });
+      if (sums) add_stress_terms(b, count, stress);
       add_batch(b, count, t.first, t.second, hi, force, torque, deferred_force, deferred_torque,
                 [&t](int m, bool) { return t.slot[m]; }, slip_work);
     }
     block_slip_work[blk] = slip_work;
+    if (sums) *sums = stress;
     block_touching[blk] = touching_count;
   };
   const std::size_t blocks = list.block_count();
@@ -190,9 +247,8 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   struct alignas(64) ClaimCounter {
     std::atomic<std::size_t> claimed{0};
   };
-  const int team = team_size(threads);
   auto run_blocks = [&](auto&& pass) {
-    if (blocks > 1 && n >= kParallelThreshold && team > 1) {
+    if (in_parallel) {
       std::vector<ClaimCounter> counters(static_cast<std::size_t>(team + 1) / 2);
 #pragma omp parallel num_threads(team)
       {
@@ -233,6 +289,7 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   });
   double slip_work = 0.0;
   for (std::size_t blk = 0; blk < blocks; ++blk) slip_work += block_slip_work[blk];
+  if (sums) sums->filled = true;
   return slip_work;
 }
 
@@ -242,16 +299,17 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
 inline double accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table,
                                      const ContactProperties* uniform, ContactLaw law, bool dashpot, bool periodic,
                                      bool rolling, double shear_dt, NeighborList& list, CrossPairForces& cross_forces,
-                                     bool select, int threads) {
+                                     bool select, int threads, PairContactResults* results,
+                                     PairStressSums* stress_sums) {
   double slip_work = 0.0;
   dispatch(law, dashpot, periodic, [&]<class Law, bool D, bool P>() {
     auto run = [&]<bool R>() {
       if (uniform)
         slip_work = accumulate<Law, D, P, true, R>(particles, table, *uniform, shear_dt, list, cross_forces, select,
-                                                   threads);
+                                                   threads, results, stress_sums);
       else
         slip_work = accumulate<Law, D, P, false, R>(particles, table, table.pair.front(), shear_dt, list,
-                                                    cross_forces, select, threads);
+                                                    cross_forces, select, threads, results, stress_sums);
     };
     if (rolling) run.template operator()<true>();
     else run.template operator()<false>();

@@ -101,7 +101,7 @@ inline Vec3 stored_rolling_torque(const ContactProperties& props, const Vec3& no
   if (!(props.rolling_damping > 0.0)) return h.rolling_moment + h.twisting_moment * normal;
   RollingKinematics k;
   inertias(k);
-  const double stiffness = tangential_stiffness * rolling_radius * rolling_radius;
+  const double stiffness = tangential_stiffness * (rolling_radius * rolling_radius);  // as resolve_rolling rounds it
   const double twist_rate = dot(relative_spin, normal);
   const double below = 1.0 - 1e-12;
   const double rolling_limit = props.rolling_friction * rolling_radius * normal_force * below;

@@ -69,6 +69,28 @@ class ContactView {
   template <class Visit>
   void for_each_held_wall_contact(Visit&& visit) const { visit_walls(visit, true); }
 
+  // Touching pairs, list order, for a reader at every step that needs only the branch, the force
+  // on j and the normal stiffness: visit(branch, force_on_j, normal_stiffness), the values
+  // for_each_pair gives, without assembling the rest.
+  template <class Visit>
+  void for_each_pair_force(Visit&& visit) const {
+    const Particles& p = sim_.particles;
+    const NeighborList& nl = sim_.neighbors;
+    if (nl.row_start.size() != p.size() + 1) return;  // no list yet
+    const PairContactResults& r = sim_.pair_results();
+    const Vec3* position = p.position.data();
+    const std::uint32_t* partner = nl.partner.data();
+    const std::uint8_t* touching = r.touching.data();
+    const std::uint32_t pairs = static_cast<std::uint32_t>(r.touching.size());
+    for (std::uint32_t i = 0; i < p.size(); ++i)
+      for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
+        if (k >= pairs || !touching[k]) continue;
+        Vec3 branch = position[partner[k]] - position[i];
+        if (nl.periodic_box) branch = nl.periodic_box->minimum_image(branch);
+        visit(static_cast<const Vec3&>(branch), r.force_on_j[k], r.normal_stiffness[k]);
+      }
+  }
+
   std::size_t pair_count() const {
     std::size_t n = 0;
     for_each_pair([&](const PairContact&) { ++n; });

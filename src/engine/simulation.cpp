@@ -36,12 +36,24 @@ const PairContactResults& Simulation::pair_results() const {
   return pair_results_;
 }
 
+const PairStressSums& Simulation::pair_stress_sums() const {
+  if (!pair_stress_valid_) {
+    PairStressSums sums;
+    ContactView(*this).for_each_pair_force(
+        [&](const Vec3& branch, const Vec3& force_on_j, double normal_stiffness) { sums.add(branch, force_on_j, normal_stiffness); });
+    sums.filled = true;
+    pair_stress_ = sums;
+    pair_stress_valid_ = true;
+  }
+  return pair_stress_;
+}
+
 void Simulation::initialize_without_forces() {
   refresh_contact_properties();
   neighbors = NeighborList{};
   for (Wall& w : walls) w.candidates = WallNeighborList{};
   rebuild_neighbors();
-  pair_results_valid_ = false;
+  pair_results_valid_ = pair_stress_valid_ = false;
   for (Wall& w : walls) {
     const std::size_t m = w.candidates.particle.size();
     w.contact_force.assign(m, Vec3{});
@@ -170,18 +182,25 @@ void Simulation::reorder_particles(const std::vector<std::uint32_t>& order) {
   // kept from an earlier build would miss a particle that has since drifted towards a wall
   // (tests/engine/sort_wall_candidates_test.cpp). Their history follows the renumbered particles.
   rebuild_neighbors();
-  pair_results_valid_ = false;
+  pair_results_valid_ = pair_stress_valid_ = false;
 }
 
 void Simulation::invalidate_neighbors() {
   neighbors.position_at_build.clear();
-  pair_results_valid_ = false;
+  pair_results_valid_ = pair_stress_valid_ = false;
 }
 
 void Simulation::compute_pair_forces() {
+  // A reader at every step: the sums from the pass when it runs in list order, else its per-pair
+  // results kept for the view's sum.
+  const bool keep_results = keep_pair_stress_sums && loop_threads() > 1;
+  pair_stress_.filled = false;
   friction_dissipation += accumulate_pair_forces(particles, pair_table_, settings.contact_law, settings.time_step,
-                                                 neighbors, cross_pair_forces_, loop_threads());
-  pair_results_valid_ = false;
+                                                 neighbors, cross_pair_forces_, loop_threads(),
+                                                 keep_results ? &pair_results_ : nullptr,
+                                                 keep_pair_stress_sums ? &pair_stress_ : nullptr);
+  pair_results_valid_ = keep_results;
+  pair_stress_valid_ = pair_stress_.filled;
 }
 
 void Simulation::compute_wall_forces() {
@@ -331,7 +350,7 @@ bool Simulation::restore_pair_history(std::uint32_t i, std::uint32_t j, const Ve
     if (neighbors.partner[k] == j) {
       neighbors.shear_force[k] = shear_force;
       neighbors.rolling_history[k] = rolling;
-      pair_results_valid_ = false;
+      pair_results_valid_ = pair_stress_valid_ = false;
       return true;
     }
   return false;

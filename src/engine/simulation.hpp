@@ -70,11 +70,21 @@ class Simulation {
 
   NeighborList neighbors;
   // Per-pair results (forces, overlaps, stiffnesses) of the current configuration, evaluated on
-  // first use after each force computation (see contact/pair_forces.hpp).
+  // first use after each force computation (see contact/pair_forces.hpp), or kept from it.
   const PairContactResults& pair_results() const;
   // Call after changing the tangential history or the particles from outside the step loop, so
   // that pair_results() is evaluated afresh.
-  void invalidate_pair_results() { pair_results_valid_ = false; }
+  void invalidate_pair_results() { pair_results_valid_ = pair_stress_valid_ = false; }
+  // The touching pairs' stress and affine-stiffness sums in list order (contact/pair_stress_sums.hpp)
+  // of the current configuration, summed over the contact view on first use after each force
+  // computation, or taken from it (keep_pair_stress_sums).
+  const PairStressSums& pair_stress_sums() const;
+  // For a reader of pair_stress_sums() at every step (the periodic cell's servo): each force
+  // computation then sums them while it resolves the pairs (on one thread), or keeps its per-pair
+  // results for the view (on more), instead of a second evaluation of every contact. The values
+  // are the same either way. Not part of the model (no state file holds it). A change to the
+  // particles or the history from outside the step loop then needs invalidate_pair_results().
+  bool keep_pair_stress_sums = false;
 
   // Call after the model is set up or its materials/settings change.
   //
@@ -179,6 +189,8 @@ class Simulation {
   CrossPairForces cross_pair_forces_;
   mutable PairContactResults pair_results_;
   mutable bool pair_results_valid_ = false;
+  mutable PairStressSums pair_stress_;
+  mutable bool pair_stress_valid_ = false;
 
   ContactPropertyTable pair_table_;
   std::vector<ContactProperties> wall_table_;  // [wall][particle material]

@@ -49,6 +49,9 @@ void PeriodicCellWing::begin_stage(const StageSpec& stage, StageState& state) {
 }
 
 void PeriodicCellWing::drive(const StageSpec& stage, StageState& state, const StageControl& control) {
+  // The servo reads the contact stress at every step: the pair pass sums it (the values the
+  // contact view would give, engine/simulation.hpp).
+  sim.keep_pair_stress_sums = true;
   const CellStress measured = measure_cell_stress(sim);
   BoundaryReading now;
   now.axial_stress = measured.stress(2, 2), now.lateral_stress = 0.5 * (measured.stress(0, 0) + measured.stress(1, 1));

@@ -1,0 +1,33 @@
+#pragma once
+// The sums over the touching particle pairs that a reader at every step needs (the periodic
+// cell's servo, docs/physics.md §13.3): sum_c f (x) l, the Love–Weber average stress times the
+// volume (f the force on j, l = x_j - x_i by minimum image: the contact view's conventions), and
+// per axis sum_c k_n (n_k l_k)^2, the affine normal stiffness times the volume. Summed in list
+// order over the touching pairs, each term as written in add(): the pair pass adds them while it
+// resolves the pairs when it runs its blocks in order (one thread), and the same sum over the
+// contact view gives the same bits otherwise (engine/simulation.hpp pair_stress_sums()).
+#include <cstdint>
+
+#include "geometry/vec3.hpp"
+
+namespace grainlab {
+
+struct PairStressSums {
+  double force_branch[3][3] = {};  // N m, [a][b] = sum f_a l_b
+  double normal_stiffness[3] = {};  // N m, [k] = sum k_n (n_k l_k)^2, n = l / |l|
+  std::uint64_t contacts = 0;      // touching pairs
+  bool filled = false;             // set by whoever summed them (the pass may not)
+
+  [[gnu::always_inline]] inline void add(const Vec3& branch, const Vec3& force_on_j, double normal_stiffness_n) {
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) force_branch[a][b] += force_on_j[a] * branch[b];
+    ++contacts;
+    const double inverse_length2 = 1.0 / norm2(branch);
+    for (int k = 0; k < 3; ++k) {
+      const double l2 = branch[k] * branch[k];
+      normal_stiffness[k] += normal_stiffness_n * l2 * l2 * inverse_length2;  // k_n (n_k l_k)^2 = k_n l_k^4 / |l|^2
+    }
+  }
+};
+
+}  // namespace grainlab

@@ -1,0 +1,137 @@
+// A reader at every step (the periodic cell's servo) takes the pair pass's own numbers instead
+// of evaluating every contact again (Simulation::keep_pair_stress_sums, contact/pair_stress_sums.hpp):
+// on one thread the pass sums the touching pairs' f (x) l and k_n (n_k l_k)^2 in list order
+// while it resolves them; on more it keeps its per-pair results for the contact view's sum.
+// Expected, tolerance 0: the same bits as the view's sum over a fresh evaluation, and kept
+// per-pair results equal to evaluated ones, on both paths of the pass (every listed pair, or
+// the touching ones picked first), with the moment law, a dashpot and two materials, in a
+// deforming cell and in a cylinder of walls; and the whole run stays the run without it.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "contact/pair_forces.hpp"
+#include "engine/contact_view.hpp"
+#include "support/assemblies.hpp"
+
+using namespace grainlab;
+using namespace grainlab::test;
+
+namespace {
+
+struct Variant {
+  const char* name;
+  bool rolling, dashpot, two_materials;
+};
+
+constexpr Variant kVariants[] = {{"plain", false, false, false},
+                                 {"rolling resistance", true, false, false},
+                                 {"dashpot, two materials", false, true, true},
+                                 {"all three", true, true, true}};
+
+// The 4,096-sphere assembly of the determinism tests (about half its listed pairs touch: the
+// pass picks the touching pairs, and resolves every pair at its recounts), squeezed along x.
+Simulation deforming_cell(const Variant& v, int threads) {
+  Simulation sim = periodic_assembly();
+  sim.settings.periodic->velocity_gradient = {-40.0, 20.0, 20.0};  // 1/s
+  if (v.dashpot) sim.materials[0] = grain_material(0.3, 0.7);
+  if (v.two_materials) {
+    Material rough = grain_material(0.6, v.dashpot ? 0.5 : 1.0);
+    rough.name = "rough";
+    rough.shear_modulus = 20e9;
+    sim.materials.push_back(rough);
+    for (std::size_t i = 0; i < sim.particles.size(); i += 2) sim.particles.material[i] = 1;
+  }
+  if (v.rolling) sim = with_rolling_resistance(sim);
+  sim.settings.threads = threads;
+  return sim;
+}
+
+PairStressSums view_sums(const Simulation& sim) {
+  PairStressSums s;
+  ContactView(sim).for_each_pair_force([&](const Vec3& l, const Vec3& f, double k) { s.add(l, f, k); });
+  return s;
+}
+
+void expect_same_sums(const PairStressSums& a, const PairStressSums& b, const std::string& where) {
+  EXPECT_EQ(a.contacts, b.contacts) << where;
+  EXPECT_EQ(std::memcmp(a.force_branch, b.force_branch, sizeof a.force_branch), 0) << where;
+  EXPECT_EQ(std::memcmp(a.normal_stiffness, b.normal_stiffness, sizeof a.normal_stiffness), 0) << where;
+}
+
+void expect_same_results(const PairContactResults& kept, const PairContactResults& fresh, const std::string& where) {
+  ASSERT_EQ(kept.touching, fresh.touching) << where;
+  for (std::size_t k = 0; k < fresh.touching.size(); ++k) {
+    if (!fresh.touching[k]) continue;  // readers read an open pair's flag only
+    ASSERT_EQ(kept.force_on_j[k], fresh.force_on_j[k]) << where << ", pair " << k;
+    ASSERT_EQ(kept.torque_i[k], fresh.torque_i[k]) << where << ", pair " << k;
+    ASSERT_EQ(kept.torque_j[k], fresh.torque_j[k]) << where << ", pair " << k;
+    ASSERT_EQ(kept.overlap[k], fresh.overlap[k]) << where << ", pair " << k;
+    ASSERT_EQ(kept.normal_force[k], fresh.normal_force[k]) << where << ", pair " << k;
+    ASSERT_EQ(kept.normal_stiffness[k], fresh.normal_stiffness[k]) << where << ", pair " << k;
+  }
+}
+
+}  // namespace
+
+// The pass itself, called on a model after 120 steps: at 1 thread it fills the sums (and they
+// are the view's), at 2 threads it runs in parallel, leaves them alone and keeps the results.
+TEST(KeptPairResults, ThePassSumsInListOrderOnOneThreadAndKeepsItsResultsOnTwo) {
+  for (const Variant& v : kVariants)
+    for (const bool pick_touching : {false, true}) {
+      Simulation sim = deforming_cell(v, 1);
+      sim.initialize();
+      for (int s = 0; s < 120; ++s) sim.advance();
+      const std::string where = std::string(v.name) + (pick_touching ? ", touching pairs picked" : ", every pair");
+      for (const int threads : {1, 2}) {
+        Particles particles = sim.particles;
+        NeighborList list = sim.neighbors;
+        CrossPairForces cross;
+        cross.touching_share = pick_touching ? 0.0 : 1.0;  // the share the path is chosen on
+        PairContactResults kept;
+        PairStressSums sums;
+        accumulate_pair_forces(particles, sim.pair_properties(), sim.settings.contact_law, sim.settings.time_step,
+                               list, cross, threads, &kept, &sums);
+        // The fresh evaluation of what the pass left: its positions and its updated history.
+        Simulation after = sim;
+        after.particles = particles, after.neighbors = list;
+        after.invalidate_pair_results();
+        const std::string at = where + ", " + std::to_string(threads) + " thread(s)";
+        expect_same_results(kept, after.pair_results(), at);
+        if (threads == 1) {
+          ASSERT_TRUE(sums.filled) << at;
+          expect_same_sums(sums, view_sums(after), at);
+          EXPECT_GT(sums.contacts, 3000u) << at;  // 4,096 spheres, about 5 contacts each
+        } else {
+          EXPECT_FALSE(sums.filled) << at << ": a parallel pass cannot sum in list order";
+        }
+      }
+    }
+}
+
+// In the step loop: the sums a reader gets at each step are those of a fresh evaluation, at 1
+// and 2 threads; and keeping them changes nothing of the run (every array, bit for bit).
+TEST(KeptPairResults, AReaderAtEveryStepGetsTheFreshValuesAndTheRunIsUnchanged) {
+  for (const Variant& v : kVariants)
+    for (const int threads : {1, 2}) {
+      Simulation kept = deforming_cell(v, threads), plain = deforming_cell(v, threads);
+      kept.keep_pair_stress_sums = true;
+      kept.initialize(), plain.initialize();
+      const std::string where = std::string(v.name) + ", " + std::to_string(threads) + " thread(s)";
+      for (int s = 0; s < 150; ++s) {
+        const PairStressSums from_the_step = kept.pair_stress_sums();
+        if (s % 10 == 0) {
+          Simulation fresh = kept;
+          fresh.invalidate_pair_results();
+          expect_same_sums(from_the_step, fresh.pair_stress_sums(), where + ", step " + std::to_string(s));
+          expect_same_sums(from_the_step, view_sums(fresh), where + ", step " + std::to_string(s));
+        }
+        kept.advance(), plain.advance();
+      }
+      expect_bit_identical(kept, plain);
+      std::printf("  %s: %zu contacts, %llu neighbour builds\n", where.c_str(), kept.contact_count(),
+                  static_cast<unsigned long long>(kept.neighbors.build_count));
+    }
+}
