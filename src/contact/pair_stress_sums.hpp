@@ -16,7 +16,7 @@ struct PairStressSums {
   double force_branch[3][3] = {};  // N m, [a][b] = sum f_a l_b
   double normal_stiffness[3] = {};  // N m, [k] = sum k_n (n_k l_k)^2, n = l / |l|
   std::uint64_t contacts = 0;      // touching pairs
-  bool filled = false;             // set by whoever summed them (the pass may not)
+  bool filled = false;             // summed for the current configuration (a parallel pass leaves it unset)
 
   [[gnu::always_inline]] inline void add(const Vec3& branch, const Vec3& force_on_j, double normal_stiffness_n) {
     for (int a = 0; a < 3; ++a)

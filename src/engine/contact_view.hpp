@@ -78,16 +78,14 @@ class ContactView {
     const NeighborList& nl = sim_.neighbors;
     if (nl.row_start.size() != p.size() + 1) return;  // no list yet
     const PairContactResults& r = sim_.pair_results();
-    const Vec3* position = p.position.data();
     const std::uint32_t* partner = nl.partner.data();
     const std::uint8_t* touching = r.touching.data();
     const std::uint32_t pairs = static_cast<std::uint32_t>(r.touching.size());
     for (std::uint32_t i = 0; i < p.size(); ++i)
       for (std::uint32_t k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
         if (k >= pairs || !touching[k]) continue;
-        Vec3 branch = position[partner[k]] - position[i];
-        if (nl.periodic_box) branch = nl.periodic_box->minimum_image(branch);
-        visit(static_cast<const Vec3&>(branch), r.force_on_j[k], r.normal_stiffness[k]);
+        const Vec3 branch = branch_of(i, partner[k]);
+        visit(branch, r.force_on_j[k], r.normal_stiffness[k]);
       }
   }
 
@@ -103,6 +101,12 @@ class ContactView {
   }
 
  private:
+  // l = x_j - x_i, by minimum image in a periodic cell.
+  Vec3 branch_of(std::uint32_t i, std::uint32_t j) const {
+    const Vec3 l = sim_.particles.position[j] - sim_.particles.position[i];
+    return sim_.neighbors.periodic_box ? sim_.neighbors.periodic_box->minimum_image(l) : l;
+  }
+
   template <class Visit>
   void visit_pairs(Visit& visit, bool held) const {
     const Particles& p = sim_.particles;
@@ -117,8 +121,7 @@ class ContactView {
         c.i = i;
         c.j = nl.partner[k];
         c.slot = k;
-        c.branch = p.position[c.j] - p.position[i];
-        if (nl.periodic_box) c.branch = nl.periodic_box->minimum_image(c.branch);
+        c.branch = branch_of(i, c.j);
         c.shear_force = nl.shear_force[k];
         c.rolling = nl.rolling_history[k];
         c.touching = touching;

@@ -100,7 +100,7 @@ bool Simulation::adopt_model_changes() {
   check_model();
   if (!tables_current()) {
     refresh_contact_properties();
-    pair_results_valid_ = pair_stress_valid_ = false;  // evaluated with the old table
+    invalidate_pair_results();  // evaluated with the old table
   }
   return reset_new_walls();
 }

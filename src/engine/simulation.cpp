@@ -37,13 +37,12 @@ const PairContactResults& Simulation::pair_results() const {
 }
 
 const PairStressSums& Simulation::pair_stress_sums() const {
-  if (!pair_stress_valid_) {
+  if (!pair_stress_.filled) {
     PairStressSums sums;
     ContactView(*this).for_each_pair_force(
         [&](const Vec3& branch, const Vec3& force_on_j, double normal_stiffness) { sums.add(branch, force_on_j, normal_stiffness); });
     sums.filled = true;
     pair_stress_ = sums;
-    pair_stress_valid_ = true;
   }
   return pair_stress_;
 }
@@ -53,7 +52,7 @@ void Simulation::initialize_without_forces() {
   neighbors = NeighborList{};
   for (Wall& w : walls) w.candidates = WallNeighborList{};
   rebuild_neighbors();
-  pair_results_valid_ = pair_stress_valid_ = false;
+  invalidate_pair_results();
   for (Wall& w : walls) {
     const std::size_t m = w.candidates.particle.size();
     w.contact_force.assign(m, Vec3{});
@@ -182,12 +181,12 @@ void Simulation::reorder_particles(const std::vector<std::uint32_t>& order) {
   // kept from an earlier build would miss a particle that has since drifted towards a wall
   // (tests/engine/sort_wall_candidates_test.cpp). Their history follows the renumbered particles.
   rebuild_neighbors();
-  pair_results_valid_ = pair_stress_valid_ = false;
+  invalidate_pair_results();
 }
 
 void Simulation::invalidate_neighbors() {
   neighbors.position_at_build.clear();
-  pair_results_valid_ = pair_stress_valid_ = false;
+  invalidate_pair_results();
 }
 
 void Simulation::compute_pair_forces() {
@@ -199,8 +198,7 @@ void Simulation::compute_pair_forces() {
                                                  neighbors, cross_pair_forces_, loop_threads(),
                                                  keep_results ? &pair_results_ : nullptr,
                                                  keep_pair_stress_sums ? &pair_stress_ : nullptr);
-  pair_results_valid_ = keep_results;
-  pair_stress_valid_ = pair_stress_.filled;
+  pair_results_valid_ = keep_results;  // and pair_stress_.filled says whether the pass summed
 }
 
 void Simulation::compute_wall_forces() {
@@ -350,7 +348,7 @@ bool Simulation::restore_pair_history(std::uint32_t i, std::uint32_t j, const Ve
     if (neighbors.partner[k] == j) {
       neighbors.shear_force[k] = shear_force;
       neighbors.rolling_history[k] = rolling;
-      pair_results_valid_ = pair_stress_valid_ = false;
+      invalidate_pair_results();
       return true;
     }
   return false;

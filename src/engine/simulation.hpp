@@ -74,7 +74,7 @@ class Simulation {
   const PairContactResults& pair_results() const;
   // Call after changing the tangential history or the particles from outside the step loop, so
   // that pair_results() is evaluated afresh.
-  void invalidate_pair_results() { pair_results_valid_ = pair_stress_valid_ = false; }
+  void invalidate_pair_results() { pair_results_valid_ = false, pair_stress_.filled = false; }
   // The touching pairs' stress and affine-stiffness sums in list order (contact/pair_stress_sums.hpp)
   // of the current configuration, summed over the contact view on first use after each force
   // computation, or taken from it (keep_pair_stress_sums).
@@ -189,8 +189,7 @@ class Simulation {
   CrossPairForces cross_pair_forces_;
   mutable PairContactResults pair_results_;
   mutable bool pair_results_valid_ = false;
-  mutable PairStressSums pair_stress_;
-  mutable bool pair_stress_valid_ = false;
+  mutable PairStressSums pair_stress_;  // valid while `filled`
 
   ContactPropertyTable pair_table_;
   std::vector<ContactProperties> wall_table_;  // [wall][particle material]
