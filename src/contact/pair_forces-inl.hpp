@@ -85,6 +85,20 @@ template <class PairOf>
                b.normal_stiffness[m]);
 }
 
+// Stores the resolved batch's touching pairs' terms [0, count) from `terms`, in list order, and
+// returns how many. Without a branch: every pair's terms are written at the next place, which
+// only a touching pair then keeps (the place lies in the block's own range, at most the pair's).
+[[gnu::always_inline]] inline int store_stress_terms(const PairBatch& __restrict b, int count,
+                                                     PairStressTerm* __restrict terms) {
+  int stored = 0;
+  for (int m = 0; m < count; ++m) {
+    terms[stored] = PairStressTerm::of({b.branch_x[m], b.branch_y[m], b.branch_z[m]},
+                                       {b.force_x[m], b.force_y[m], b.force_z[m]}, b.normal_stiffness[m]);
+    stored += b.touching[m] != 0.0;
+  }
+  return stored;
+}
+
 template <class Law, bool Dashpot, bool Periodic, bool Uniform, bool Rolling>
 double accumulate(Particles& particles, const ContactPropertyTable& table, const ContactProperties& uniform, double dt,
                   NeighborList& list, CrossPairForces& deferred, bool select_touching_pairs, int threads,
@@ -105,10 +119,18 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   const std::size_t block = list.block_size;
   const int team = team_size(threads);
   const bool in_parallel = list.block_count() > 1 && n >= kParallelThreshold && team > 1;
-  // The stress sums, when asked for and the blocks run in order: then the running sum over the
-  // blocks' batches is the list-order sum (a local copy, kept in registers, per block).
-  PairStressSums* const sums = in_parallel ? nullptr : stress_sums;
-  if (sums) *sums = PairStressSums{};
+  // The stress sums, when asked for. The blocks that one thread runs in order from the first
+  // (all of them on one thread) add their pairs to the running sum, which is then the list-order
+  // sum so far (a local copy, kept in registers, per block); the others store their terms, added
+  // after the parallel part in block order.
+  if (stress_sums) *stress_sums = PairStressSums{};
+  if (stress_sums && in_parallel) {
+    deferred.stress_terms.resize(list.pair_count());
+    deferred.block_stress_terms.assign(list.block_count(), 0);
+  }
+  PairStressTerm* __restrict stress_terms = deferred.stress_terms.data();
+  std::uint32_t* __restrict block_stress_terms = deferred.block_stress_terms.data();
+  const bool store_terms = stress_sums != nullptr;  // where a block is not summed in order
   // The per-pair results, when the caller keeps them (else nothing is written).
   const bool record = results != nullptr;
   ResultArrays out{};
@@ -141,11 +163,14 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
     std::fill(deferred_torque + block_first_cross[blk], deferred_torque + block_first_cross[blk + 1], Vec3{});
     return BlockStart{lo, hi, block_first_cross[blk], row_start[hi]};
   };
-  auto block_pass = [=](std::size_t blk, PairBatch& b) {
+  // `sums`: the running stress sums when the block is the next in order from the first, else null.
+  auto block_pass = [=](std::size_t blk, PairBatch& b, PairStressSums* sums) {
     const auto [lo, hi, first_slot, k_end] = start_block(blk);
     std::uint32_t slot = first_slot;
     double slip_work = 0.0;
     PairStressSums stress = sums ? *sums : PairStressSums{};
+    const bool store = store_terms && !sums;
+    std::uint32_t stored = 0;
     for (std::uint32_t k0 = row_start[lo]; k0 < k_end; k0 += kBatch) {
       const int count = static_cast<int>(std::min<std::uint32_t>(kBatch, k_end - k0));
       // 1. Gather: each pair's indices and scalars, then its 3-vectors.
@@ -186,20 +211,24 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
         for (m = 0; m < count; ++m) rolling[k0 + m] = rolling_lane(b, m);
       if (record) record_batch(b, count, out, [k0](int m) { return k0 + static_cast<std::uint32_t>(m); });
       if (sums) add_stress_terms(b, count, stress);
+      if (store) stored += store_stress_terms(b, count, stress_terms + row_start[lo] + stored);
       add_batch(b, count, first, second, hi, force, torque, deferred_force, deferred_torque,
                 [&slot](int, bool crossing) { return crossing ? slot++ : slot; }, slip_work);
     }
     block_slip_work[blk] = slip_work;
     if (sums) *sums = stress;
+    if (store) block_stress_terms[blk] = stored;
   };
   // The same sums over the touching pairs only (contact/touching_pairs.hpp), for a loose list.
   std::uint32_t* __restrict block_touching = deferred.block_touching.data();
-  auto touching_block_pass = [=](std::size_t blk, PairBatch& b) {
+  auto touching_block_pass = [=](std::size_t blk, PairBatch& b, PairStressSums* sums) {
     const auto [lo, hi, first_slot, k_end] = start_block(blk);
     std::uint32_t slot = first_slot;
     double slip_work = 0.0;
     std::uint32_t touching_count = 0;
     PairStressSums stress = sums ? *sums : PairStressSums{};
+    const bool store = store_terms && !sums;
+    std::uint32_t stored = 0;
     TouchingPairs<kBatch> t;
     Vec3 history[kBatch];
     RollingHistory rolling_in[Rolling ? kBatch : 1];
@@ -228,11 +257,13 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
         for (int m = 0; m < count; ++m) rolling[t.pair[m]] = rolling_lane(b, m);
       if (record) record_batch(b, count, out, [&t](int m) { return t.pair[m]; });
       if (sums) add_stress_terms(b, count, stress);
+      if (store) stored += store_stress_terms(b, count, stress_terms + row_start[lo] + stored);
       add_batch(b, count, t.first, t.second, hi, force, torque, deferred_force, deferred_torque,
                 [&t](int m, bool) { return t.slot[m]; }, slip_work);
     }
     block_slip_work[blk] = slip_work;
     if (sums) *sums = stress;
+    if (store) block_stress_terms[blk] = stored;
     block_touching[blk] = touching_count;
   };
   const std::size_t blocks = list.block_count();
@@ -243,10 +274,12 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   // its cache), and the boundary moves to where the two meet. A fixed split left one waiting:
   // a block's pairs reach only to later blocks, so the lower thread reads its partner's
   // particles and is the slower (docs/performance.md, round nine). Which thread sums a block
-  // never changes the results.
+  // never changes the results. The first thread's blocks run in order from the first: it keeps
+  // the running stress sums over them, and `in_order` counts them.
   struct alignas(64) ClaimCounter {
     std::atomic<std::size_t> claimed{0};
   };
+  std::size_t in_order = 0;
   auto run_blocks = [&](auto&& pass) {
     if (in_parallel) {
       std::vector<ClaimCounter> counters(static_cast<std::size_t>(team + 1) / 2);
@@ -262,12 +295,16 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
         const std::size_t hi = first_block_of(std::min(first_of_two + 2, threads_here));
         std::atomic<std::size_t>& claimed = counters[static_cast<std::size_t>(thread / 2)].claimed;
         const bool downwards = (thread & 1) != 0;
-        for (std::size_t mine = 0; claimed.fetch_add(1, std::memory_order_relaxed) < hi - lo; ++mine)
-          pass(downwards ? hi - 1 - mine : lo + mine, batch);
+        PairStressSums* const running = thread == 0 ? stress_sums : nullptr;
+        std::size_t mine = 0;
+        for (; claimed.fetch_add(1, std::memory_order_relaxed) < hi - lo; ++mine)
+          pass(downwards ? hi - 1 - mine : lo + mine, batch, running);
+        if (thread == 0) in_order = mine;
       }
     } else {
       PairBatch batch;
-      for (std::size_t blk = 0; blk < blocks; ++blk) pass(blk, batch);
+      for (std::size_t blk = 0; blk < blocks; ++blk) pass(blk, batch, stress_sums);
+      in_order = blocks;
     }
   };
   if (select_touching_pairs) run_blocks(touching_block_pass);
@@ -289,7 +326,15 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   });
   double slip_work = 0.0;
   for (std::size_t blk = 0; blk < blocks; ++blk) slip_work += block_slip_work[blk];
-  if (sums) sums->filled = true;
+  if (stress_sums) {  // the stored blocks' terms, in list order after the first thread's
+    PairStressSums sums = *stress_sums;
+    for (std::size_t blk = in_order; blk < blocks; ++blk) {
+      const PairStressTerm* __restrict terms = stress_terms + row_start[std::min(n, blk * block)];
+      for (std::uint32_t c = 0; c < block_stress_terms[blk]; ++c) sums.add(terms[c]);
+    }
+    sums.filled = true;
+    *stress_sums = sums;
+  }
   return slip_work;
 }
 

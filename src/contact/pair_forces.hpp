@@ -43,6 +43,11 @@ struct CrossPairForces {
   std::vector<std::uint32_t> block_touching;  // touching pairs per block, at a counting step
   double touching_share = 0.0;                // of the listed pairs, at the last count (0: none yet)
   std::uint32_t steps_since_count = 0;
+  // A parallel pass asked for the stress sums stores the touching pairs' terms of the blocks
+  // that it does not run in order from the first (contact/pair_stress_sums.hpp): block b's at
+  // [row_start[b's first particle], + block_stress_terms[b]), in list order.
+  std::vector<PairStressTerm> stress_terms;
+  std::vector<std::uint32_t> block_stress_terms;
   void resize(std::size_t n);
 };
 
@@ -65,8 +70,8 @@ struct CrossPairForces {
 // in the same fixed order: the same for any thread count.
 // `results`, when not null, receives every listed pair's results (resized to the list), the
 // values evaluate_pair_contacts would give right after the pass, bit for bit. `stress_sums`,
-// when not null, receives the touching pairs' sums in list order if the pass runs its blocks in
-// order (one thread; then `filled` is set; else it is left alone).
+// when not null, receives the touching pairs' sums in list order, the contact view's bits, for
+// any thread count (and `filled` is set).
 double accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,
                               NeighborList& list, CrossPairForces& cross, int threads,
                               PairContactResults* results = nullptr, PairStressSums* stress_sums = nullptr);

@@ -190,15 +190,11 @@ void Simulation::invalidate_neighbors() {
 }
 
 void Simulation::compute_pair_forces() {
-  // A reader at every step: the sums from the pass when it runs in list order, else its per-pair
-  // results kept for the view's sum.
-  const bool keep_results = keep_pair_stress_sums && loop_threads() > 1;
-  pair_stress_.filled = false;
+  // A reader at every step: the pass sums the touching pairs while it resolves them.
   friction_dissipation += accumulate_pair_forces(particles, pair_table_, settings.contact_law, settings.time_step,
-                                                 neighbors, cross_pair_forces_, loop_threads(),
-                                                 keep_results ? &pair_results_ : nullptr,
+                                                 neighbors, cross_pair_forces_, loop_threads(), nullptr,
                                                  keep_pair_stress_sums ? &pair_stress_ : nullptr);
-  pair_results_valid_ = keep_results;  // and pair_stress_.filled says whether the pass summed
+  pair_results_valid_ = false;  // and pair_stress_.filled says whether the pass summed
 }
 
 void Simulation::compute_wall_forces() {

@@ -80,9 +80,8 @@ class Simulation {
   // computation, or taken from it (keep_pair_stress_sums).
   const PairStressSums& pair_stress_sums() const;
   // For a reader of pair_stress_sums() at every step (the periodic cell's servo): each force
-  // computation then sums them while it resolves the pairs (on one thread), or keeps its per-pair
-  // results for the view (on more), instead of a second evaluation of every contact. The values
-  // are the same either way. Not part of the model (no state file holds it). A change to the
+  // computation then sums them while it resolves the pairs, at any thread count, instead of a
+  // second evaluation of every contact. The values are the same either way. Not part of the model (no state file holds it). A change to the
   // particles or the history from outside the step loop then needs invalidate_pair_results().
   bool keep_pair_stress_sums = false;
 

@@ -1,7 +1,8 @@
 // A reader at every step (the periodic cell's servo) takes the pair pass's own numbers instead
 // of evaluating every contact again (Simulation::keep_pair_stress_sums, contact/pair_stress_sums.hpp):
-// on one thread the pass sums the touching pairs' f (x) l and k_n (n_k l_k)^2 in list order
-// while it resolves them; on more it keeps its per-pair results for the contact view's sum.
+// the pass sums the touching pairs' f (x) l and k_n (n_k l_k)^2 in list order while it resolves
+// them: on one thread all of them, in parallel those of the first thread's blocks, and it stores
+// the other blocks' terms to add them after. And when asked, it keeps its per-pair results.
 // Expected, tolerance 0: the same bits as the view's sum over a fresh evaluation, and kept
 // per-pair results equal to evaluated ones, on both paths of the pass (every listed pair, or
 // the touching ones picked first), with the moment law, a dashpot and two materials, in a
@@ -76,16 +77,17 @@ void expect_same_results(const PairContactResults& kept, const PairContactResult
 
 }  // namespace
 
-// The pass itself, called on a model after 120 steps: at 1 thread it fills the sums (and they
-// are the view's), at 2 threads it runs in parallel, leaves them alone and keeps the results.
-TEST(KeptPairResults, ThePassSumsInListOrderOnOneThreadAndKeepsItsResultsOnTwo) {
+// The pass itself, called on a model after 120 steps, at 1 thread and in parallel at 2 and 3
+// (where the first thread's share of the blocks, summed as it goes, changes from call to call):
+// it fills the sums with the view's bits, and keeps the results.
+TEST(KeptPairResults, ThePassSumsInListOrderAtAnyThreadCountAndKeepsItsResults) {
   for (const Variant& v : kVariants)
     for (const bool pick_touching : {false, true}) {
       Simulation sim = deforming_cell(v, 1);
       sim.initialize();
       for (int s = 0; s < 120; ++s) sim.advance();
       const std::string where = std::string(v.name) + (pick_touching ? ", touching pairs picked" : ", every pair");
-      for (const int threads : {1, 2}) {
+      for (const int threads : {1, 2, 3}) {
         Particles particles = sim.particles;
         NeighborList list = sim.neighbors;
         CrossPairForces cross;
@@ -100,12 +102,15 @@ TEST(KeptPairResults, ThePassSumsInListOrderOnOneThreadAndKeepsItsResultsOnTwo) 
         after.invalidate_pair_results();
         const std::string at = where + ", " + std::to_string(threads) + " thread(s)";
         expect_same_results(kept, after.pair_results(), at);
-        if (threads == 1) {
-          ASSERT_TRUE(sums.filled) << at;
-          expect_same_sums(sums, view_sums(after), at);
-          EXPECT_GT(sums.contacts, 3000u) << at;  // 4,096 spheres, about 5 contacts each
-        } else {
-          EXPECT_FALSE(sums.filled) << at << ": a parallel pass cannot sum in list order";
+        ASSERT_TRUE(sums.filled) << at;
+        expect_same_sums(sums, view_sums(after), at);
+        EXPECT_GT(sums.contacts, 3000u) << at;  // 4,096 spheres, about 5 contacts each
+        if (threads > 1) {  // it ran in parallel: the blocks past the first thread's share stored their terms
+          ASSERT_GT(cross.block_stress_terms.size(), 1u) << at;
+          std::uint64_t stored = 0;
+          for (const std::uint32_t c : cross.block_stress_terms) stored += c;
+          std::printf("  %s: %llu of %llu contacts' terms stored\n", at.c_str(), static_cast<unsigned long long>(stored),
+                      static_cast<unsigned long long>(sums.contacts));
         }
       }
     }
