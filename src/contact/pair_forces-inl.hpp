@@ -3,6 +3,7 @@
 #include "geometry/lanes-inl.hpp"
 #include "contact/pair_batch-inl.hpp"
 #include "contact/touching_pairs-inl.hpp"
+#include "contact/pair_stress_terms-inl.hpp"
 
 
 // How far ahead in the list the dense pass asks for its partners' data (software prefetch).
@@ -75,28 +76,6 @@ template <class PairOf>
     out.normal_stiffness[k] = b.normal_stiffness[m];
     out.touching[k] = b.touching[m] != 0.0;
   }
-}
-
-// Adds the resolved batch's touching pairs [0, count) to the stress sums, in list order.
-[[gnu::always_inline]] inline void add_stress_terms(const PairBatch& __restrict b, int count, PairStressSums& sums) {
-  for (int m = 0; m < count; ++m)
-    if (b.touching[m] != 0.0)
-      sums.add({b.branch_x[m], b.branch_y[m], b.branch_z[m]}, {b.force_x[m], b.force_y[m], b.force_z[m]},
-               b.normal_stiffness[m]);
-}
-
-// Stores the resolved batch's touching pairs' terms [0, count) from `terms`, in list order, and
-// returns how many. Without a branch: every pair's terms are written at the next place, which
-// only a touching pair then keeps (the place lies in the block's own range, at most the pair's).
-[[gnu::always_inline]] inline int store_stress_terms(const PairBatch& __restrict b, int count,
-                                                     PairStressTerm* __restrict terms) {
-  int stored = 0;
-  for (int m = 0; m < count; ++m) {
-    terms[stored] = PairStressTerm::of({b.branch_x[m], b.branch_y[m], b.branch_z[m]},
-                                       {b.force_x[m], b.force_y[m], b.force_z[m]}, b.normal_stiffness[m]);
-    stored += b.touching[m] != 0.0;
-  }
-  return stored;
 }
 
 template <class Law, bool Dashpot, bool Periodic, bool Uniform, bool Rolling>
@@ -329,8 +308,7 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   if (stress_sums) {  // the stored blocks' terms, in list order after the first thread's
     PairStressSums sums = *stress_sums;
     for (std::size_t blk = in_order; blk < blocks; ++blk) {
-      const PairStressTerm* __restrict terms = stress_terms + row_start[std::min(n, blk * block)];
-      for (std::uint32_t c = 0; c < block_stress_terms[blk]; ++c) sums.add(terms[c]);
+      add_stored_terms(stress_terms + row_start[blk * block], block_stress_terms[blk], sums);
     }
     sums.filled = true;
     *stress_sums = sums;
