@@ -41,8 +41,6 @@ void resolve_batch(PairBatch& __restrict b, int count, double dt, const ContactP
     store_lane(b.torque_i_x, b.torque_i_y, b.torque_i_z, m, touching ? torque_i : Vec3{});
     store_lane(b.torque_j_x, b.torque_j_y, b.torque_j_z, m, touching ? torque_j : Vec3{});
     b.slip_work[m] = touching ? slip_work : 0.0;
-    b.overlap[m] = touching ? c.geometry.overlap : 0.0;
-    b.normal_force[m] = touching ? r.normal_force : 0.0;
     b.normal_stiffness[m] = touching ? r.normal_stiffness : 0.0;
     b.touching[m] = touching ? 1.0 : 0.0;
   }

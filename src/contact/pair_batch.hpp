@@ -83,8 +83,8 @@ struct alignas(64) PairBatch {
   double torque_i_x[kBatch], torque_i_y[kBatch], torque_i_z[kBatch];
   double torque_j_x[kBatch], torque_j_y[kBatch], torque_j_z[kBatch];
   double slip_work[kBatch];                                     // J, the caps' dissipation
-  // What a pass that keeps its per-pair results (PairContactResults) records; zero for an open pair.
-  double overlap[kBatch], normal_force[kBatch], normal_stiffness[kBatch], touching[kBatch];  // m, N, N/m, 1 or 0
+  // What the stress sums read (contact/pair_stress_sums.hpp); zero for an open pair.
+  double normal_stiffness[kBatch], touching[kBatch];  // N/m, 1 or 0
   // The moment law only (contact/rolling_resistance.hpp): the moments' history in and out, and
   // the moments of inertia of its dashpots.
   double roll_x[kBatch], roll_y[kBatch], roll_z[kBatch], twist[kBatch];

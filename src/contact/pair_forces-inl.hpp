@@ -54,34 +54,10 @@ template <class SlotOf>
   }
 }
 
-// Where a pass that keeps its per-pair results writes them (PairContactResults, by list position).
-struct ResultArrays {
-  Vec3 *force_on_j, *torque_i, *torque_j;
-  double *overlap, *normal_force, *normal_stiffness;
-  std::uint8_t* touching;
-};
-
-// The resolved batch's pairs [0, count) into the results at list positions pair_of(m): what
-// evaluate_pair_contacts computes for them from the positions and the stored history, which
-// are the step's own (the same operations: contact/pair_forces.cpp).
-template <class PairOf>
-[[gnu::always_inline]] inline void record_batch(const PairBatch& __restrict b, int count, const ResultArrays& out,
-                                                PairOf&& pair_of) {
-  for (int m = 0; m < count; ++m) {
-    const std::uint32_t k = pair_of(m);
-    out.force_on_j[k] = {b.force_x[m], b.force_y[m], b.force_z[m]};
-    out.torque_i[k] = {b.torque_i_x[m], b.torque_i_y[m], b.torque_i_z[m]};
-    out.torque_j[k] = {b.torque_j_x[m], b.torque_j_y[m], b.torque_j_z[m]};
-    out.overlap[k] = b.overlap[m], out.normal_force[k] = b.normal_force[m];
-    out.normal_stiffness[k] = b.normal_stiffness[m];
-    out.touching[k] = b.touching[m] != 0.0;
-  }
-}
-
 template <class Law, bool Dashpot, bool Periodic, bool Uniform, bool Rolling>
 double accumulate(Particles& particles, const ContactPropertyTable& table, const ContactProperties& uniform, double dt,
                   NeighborList& list, CrossPairForces& deferred, bool select_touching_pairs, int threads,
-                  PairContactResults* results, PairStressSums* stress_sums) {
+                  PairStressSums* stress_sums) {
   const std::size_t n = particles.size();
   const ParticleView p(particles);
   Vec3* __restrict force = particles.force.data();
@@ -110,14 +86,6 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   PairStressTerm* __restrict stress_terms = deferred.stress_terms.data();
   std::uint32_t* __restrict block_stress_terms = deferred.block_stress_terms.data();
   const bool store_terms = stress_sums != nullptr;  // where a block is not summed in order
-  // The per-pair results, when the caller keeps them (else nothing is written).
-  const bool record = results != nullptr;
-  ResultArrays out{};
-  if (record) {
-    results->resize(list.pair_count());
-    out = {results->force_on_j.data(), results->torque_i.data(), results->torque_j.data(), results->overlap.data(),
-           results->normal_force.data(), results->normal_stiffness.data(), results->touching.data()};
-  }
 
   const std::uint32_t* __restrict block_first_cross = list.block_first_cross.data();
   const ContactPropertyTable* properties = &table;
@@ -188,7 +156,6 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
       for (; m < count; ++m) shear[k0 + m] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
       if constexpr (Rolling)
         for (m = 0; m < count; ++m) rolling[k0 + m] = rolling_lane(b, m);
-      if (record) record_batch(b, count, out, [k0](int m) { return k0 + static_cast<std::uint32_t>(m); });
       if (sums) add_stress_terms(b, count, stress);
       if (store) stored += store_stress_terms(b, count, stress_terms + row_start[lo] + stored);
       add_batch(b, count, first, second, hi, force, torque, deferred_force, deferred_torque,
@@ -211,8 +178,6 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
     TouchingPairs<kBatch> t;
     Vec3 history[kBatch];
     RollingHistory rolling_in[Rolling ? kBatch : 1];
-    if (record)  // the open pairs: only the flag is read (the contact view)
-      std::fill(out.touching + row_start[lo], out.touching + k_end, std::uint8_t{0});
     for (std::uint32_t k = row_start[lo]; k < k_end; k += 8) {
       const int chunk = static_cast<int>(std::min<std::uint32_t>(8, k_end - k));
       slot = select_touching<Periodic>(p, box, pair_first, partner, k, chunk, static_cast<std::uint32_t>(hi), slot,
@@ -234,7 +199,6 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
       for (int m = 0; m < count; ++m) shear[t.pair[m]] = {b.shear_x[m], b.shear_y[m], b.shear_z[m]};
       if constexpr (Rolling)
         for (int m = 0; m < count; ++m) rolling[t.pair[m]] = rolling_lane(b, m);
-      if (record) record_batch(b, count, out, [&t](int m) { return t.pair[m]; });
       if (sums) add_stress_terms(b, count, stress);
       if (store) stored += store_stress_terms(b, count, stress_terms + row_start[lo] + stored);
       add_batch(b, count, t.first, t.second, hi, force, torque, deferred_force, deferred_torque,
@@ -259,6 +223,12 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
     std::atomic<std::size_t> claimed{0};
   };
   std::size_t in_order = 0;
+  bool stored_added = false;
+  auto add_stored_blocks = [&] {  // the stored blocks' terms, in list order after the first thread's
+    for (std::size_t blk = in_order; blk < blocks; ++blk)
+      add_stored_terms(stress_terms + row_start[blk * block], block_stress_terms[blk], *stress_sums);
+    stored_added = true;
+  };
   auto run_blocks = [&](auto&& pass) {
     if (in_parallel) {
       std::vector<ClaimCounter> counters(static_cast<std::size_t>(team + 1) / 2);
@@ -279,6 +249,12 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
         for (; claimed.fetch_add(1, std::memory_order_relaxed) < hi - lo; ++mine)
           pass(downwards ? hi - 1 - mine : lo + mine, batch, running);
         if (thread == 0) in_order = mine;
+        // The stored terms, once every block is done, by the second thread: the blocks after the
+        // first thread's are its own (its cache holds their terms), as at 2 threads all of them.
+        if (stress_sums && threads_here > 1) {
+#pragma omp barrier
+          if (thread == 1) add_stored_blocks();
+        }
       }
     } else {
       PairBatch batch;
@@ -305,13 +281,9 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   });
   double slip_work = 0.0;
   for (std::size_t blk = 0; blk < blocks; ++blk) slip_work += block_slip_work[blk];
-  if (stress_sums) {  // the stored blocks' terms, in list order after the first thread's
-    PairStressSums sums = *stress_sums;
-    for (std::size_t blk = in_order; blk < blocks; ++blk) {
-      add_stored_terms(stress_terms + row_start[blk * block], block_stress_terms[blk], sums);
-    }
-    sums.filled = true;
-    *stress_sums = sums;
+  if (stress_sums) {
+    if (!stored_added) add_stored_blocks();  // (a team of one)
+    stress_sums->filled = true;
   }
   return slip_work;
 }
@@ -322,17 +294,16 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
 inline double accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table,
                                      const ContactProperties* uniform, ContactLaw law, bool dashpot, bool periodic,
                                      bool rolling, double shear_dt, NeighborList& list, CrossPairForces& cross_forces,
-                                     bool select, int threads, PairContactResults* results,
-                                     PairStressSums* stress_sums) {
+                                     bool select, int threads, PairStressSums* stress_sums) {
   double slip_work = 0.0;
   dispatch(law, dashpot, periodic, [&]<class Law, bool D, bool P>() {
     auto run = [&]<bool R>() {
       if (uniform)
         slip_work = accumulate<Law, D, P, true, R>(particles, table, *uniform, shear_dt, list, cross_forces, select,
-                                                   threads, results, stress_sums);
+                                                   threads, stress_sums);
       else
         slip_work = accumulate<Law, D, P, false, R>(particles, table, table.pair.front(), shear_dt, list,
-                                                    cross_forces, select, threads, results, stress_sums);
+                                                    cross_forces, select, threads, stress_sums);
     };
     if (rolling) run.template operator()<true>();
     else run.template operator()<false>();

@@ -119,7 +119,7 @@ namespace grainlab {
 
 double accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,
                               NeighborList& list, CrossPairForces& cross_forces, int threads,
-                              PairContactResults* results, PairStressSums* stress_sums) {
+                              PairStressSums* stress_sums) {
   cross_forces.resize(list.cross_pair_count());
   const ContactProperties* uniform = uniform_properties(particles, table);
   // The touching pairs picked out first while few listed pairs touch; otherwise every pair
@@ -130,7 +130,7 @@ double accumulate_pair_forces(Particles& particles, const ContactPropertyTable& 
   const bool rolling = table.resists_rolling();
   auto pass = [&]() -> double {
     GRAINLAB_SIMD_DISPATCH(accumulate_pair_forces(particles, table, uniform, law, dashpot, periodic, rolling, shear_dt,
-                                                  list, cross_forces, select, threads, results, stress_sums));
+                                                  list, cross_forces, select, threads, stress_sums));
   };
   const double slip_work = pass();
   if (select) {

@@ -11,12 +11,11 @@
 namespace grainlab {
 
 // Per-pair results of the current configuration, aligned with NeighborList::partner. Only the
-// measurements, outputs and checks read them, so the step stores them only when asked
-// (accumulate_pair_forces' `results`, for a reader at every step such as the periodic cell's
-// servo); otherwise they are evaluated on demand (evaluate_pair_contacts) from the positions,
-// velocities and the stored tangential history, with the same arithmetic as the step, and so
-// with the same values. An open pair's entries other than `touching` are left as they were
-// by the step's picking path; readers test `touching` first (engine/contact_view.hpp).
+// measurements, outputs and checks read them, so the step does not store them: they are
+// evaluated on demand (evaluate_pair_contacts) from the positions, velocities and the stored
+// tangential history, with the same arithmetic as the step, and so with the same values. (A
+// reader at every step asks the step for its sums instead: `stress_sums` below.) Readers test
+// `touching` first (engine/contact_view.hpp).
 struct PairContactResults {
   std::vector<Vec3> force_on_j;  // N (force on i is the negative)
   std::vector<Vec3> torque_i;    // N m
@@ -68,13 +67,12 @@ struct CrossPairForces {
 // `threads`: OpenMP threads of the block loop (Settings::threads; 0 = OpenMP default).
 // Returns the energy the Coulomb cap dissipated over the pairs (J; docs/physics.md §13.6), summed
 // in the same fixed order: the same for any thread count.
-// `results`, when not null, receives every listed pair's results (resized to the list), the
-// values evaluate_pair_contacts would give right after the pass, bit for bit. `stress_sums`,
+// `stress_sums`,
 // when not null, receives the touching pairs' sums in list order, the contact view's bits, for
 // any thread count (and `filled` is set).
 double accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,
                               NeighborList& list, CrossPairForces& cross, int threads,
-                              PairContactResults* results = nullptr, PairStressSums* stress_sums = nullptr);
+                              PairStressSums* stress_sums = nullptr);
 
 // Per-pair results for the configuration and the tangential history as they are now, without
 // changing the history. `threads` as above.

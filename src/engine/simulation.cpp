@@ -192,7 +192,7 @@ void Simulation::invalidate_neighbors() {
 void Simulation::compute_pair_forces() {
   // A reader at every step: the pass sums the touching pairs while it resolves them.
   friction_dissipation += accumulate_pair_forces(particles, pair_table_, settings.contact_law, settings.time_step,
-                                                 neighbors, cross_pair_forces_, loop_threads(), nullptr,
+                                                 neighbors, cross_pair_forces_, loop_threads(),
                                                  keep_pair_stress_sums ? &pair_stress_ : nullptr);
   pair_results_valid_ = false;  // and pair_stress_.filled says whether the pass summed
 }

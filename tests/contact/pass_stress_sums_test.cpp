@@ -1,12 +1,12 @@
-// A reader at every step (the periodic cell's servo) takes the pair pass's own numbers instead
-// of evaluating every contact again (Simulation::keep_pair_stress_sums, contact/pair_stress_sums.hpp):
+// A reader at every step (the periodic cell's servo) takes the pair pass's own sums instead of
+// evaluating every contact again (Simulation::keep_pair_stress_sums, contact/pair_stress_sums.hpp):
 // the pass sums the touching pairs' f (x) l and k_n (n_k l_k)^2 in list order while it resolves
 // them: on one thread all of them, in parallel those of the first thread's blocks, and it stores
-// the other blocks' terms to add them after. And when asked, it keeps its per-pair results.
-// Expected, tolerance 0: the same bits as the view's sum over a fresh evaluation, and kept
-// per-pair results equal to evaluated ones, on both paths of the pass (every listed pair, or
-// the touching ones picked first), with the moment law, a dashpot and two materials, in a
-// deforming cell and in a cylinder of walls; and the whole run stays the run without it.
+// the other blocks' terms to add them after (contact/pair_stress_terms-inl.hpp, four pairs at a
+// time above the baseline level). Expected, tolerance 0: the same bits as the contact view's sum
+// (scalar) over a fresh evaluation, at every SIMD level this CPU runs, at 1, 2 and 3 threads, on
+// both paths of the pass (every listed pair, or the touching ones picked first), with the moment
+// law, a dashpot and two materials, in a deforming cell; and the whole run stays the run without it.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -16,6 +16,7 @@
 #include "contact/pair_forces.hpp"
 #include "engine/contact_view.hpp"
 #include "support/assemblies.hpp"
+#include "util/simd_level.hpp"
 
 using namespace grainlab;
 using namespace grainlab::test;
@@ -62,63 +63,58 @@ void expect_same_sums(const PairStressSums& a, const PairStressSums& b, const st
   EXPECT_EQ(std::memcmp(a.normal_stiffness, b.normal_stiffness, sizeof a.normal_stiffness), 0) << where;
 }
 
-void expect_same_results(const PairContactResults& kept, const PairContactResults& fresh, const std::string& where) {
-  ASSERT_EQ(kept.touching, fresh.touching) << where;
-  for (std::size_t k = 0; k < fresh.touching.size(); ++k) {
-    if (!fresh.touching[k]) continue;  // readers read an open pair's flag only
-    ASSERT_EQ(kept.force_on_j[k], fresh.force_on_j[k]) << where << ", pair " << k;
-    ASSERT_EQ(kept.torque_i[k], fresh.torque_i[k]) << where << ", pair " << k;
-    ASSERT_EQ(kept.torque_j[k], fresh.torque_j[k]) << where << ", pair " << k;
-    ASSERT_EQ(kept.overlap[k], fresh.overlap[k]) << where << ", pair " << k;
-    ASSERT_EQ(kept.normal_force[k], fresh.normal_force[k]) << where << ", pair " << k;
-    ASSERT_EQ(kept.normal_stiffness[k], fresh.normal_stiffness[k]) << where << ", pair " << k;
-  }
-}
+// Restores the level the process had.
+struct LevelScope {
+  SimdLevel saved = simd_level();
+  ~LevelScope() { set_simd_level(saved); }
+};
 
 }  // namespace
 
 // The pass itself, called on a model after 120 steps, at 1 thread and in parallel at 2 and 3
-// (where the first thread's share of the blocks, summed as it goes, changes from call to call):
-// it fills the sums with the view's bits, and keeps the results.
-TEST(KeptPairResults, ThePassSumsInListOrderAtAnyThreadCountAndKeepsItsResults) {
+// (where the first thread's share of the blocks, summed as it goes, changes from call to call),
+// at every level: it fills the sums with the view's bits.
+TEST(PassStressSums, AreTheViewsBitsAtEveryLevelAndThreadCount) {
+  LevelScope scope;
   for (const Variant& v : kVariants)
     for (const bool pick_touching : {false, true}) {
       Simulation sim = deforming_cell(v, 1);
       sim.initialize();
       for (int s = 0; s < 120; ++s) sim.advance();
       const std::string where = std::string(v.name) + (pick_touching ? ", touching pairs picked" : ", every pair");
-      for (const int threads : {1, 2, 3}) {
-        Particles particles = sim.particles;
-        NeighborList list = sim.neighbors;
-        CrossPairForces cross;
-        cross.touching_share = pick_touching ? 0.0 : 1.0;  // the share the path is chosen on
-        PairContactResults kept;
-        PairStressSums sums;
-        accumulate_pair_forces(particles, sim.pair_properties(), sim.settings.contact_law, sim.settings.time_step,
-                               list, cross, threads, &kept, &sums);
-        // The fresh evaluation of what the pass left: its positions and its updated history.
-        Simulation after = sim;
-        after.particles = particles, after.neighbors = list;
-        after.invalidate_pair_results();
-        const std::string at = where + ", " + std::to_string(threads) + " thread(s)";
-        expect_same_results(kept, after.pair_results(), at);
-        ASSERT_TRUE(sums.filled) << at;
-        expect_same_sums(sums, view_sums(after), at);
-        EXPECT_GT(sums.contacts, 3000u) << at;  // 4,096 spheres, about 5 contacts each
-        if (threads > 1) {  // it ran in parallel: the blocks past the first thread's share stored their terms
-          ASSERT_GT(cross.block_stress_terms.size(), 1u) << at;
-          std::uint64_t stored = 0;
-          for (const std::uint32_t c : cross.block_stress_terms) stored += c;
-          std::printf("  %s: %llu of %llu contacts' terms stored\n", at.c_str(), static_cast<unsigned long long>(stored),
-                      static_cast<unsigned long long>(sums.contacts));
+      for (const SimdLevel level : supported_simd_levels())
+        for (const int threads : {1, 2, 3}) {
+          set_simd_level(level);
+          Particles particles = sim.particles;
+          NeighborList list = sim.neighbors;
+          CrossPairForces cross;
+          cross.touching_share = pick_touching ? 0.0 : 1.0;  // the share the path is chosen on
+          PairStressSums sums;
+          accumulate_pair_forces(particles, sim.pair_properties(), sim.settings.contact_law, sim.settings.time_step,
+                                 list, cross, threads, &sums);
+          // The fresh evaluation of what the pass left: its positions and its updated history.
+          Simulation after = sim;
+          after.particles = particles, after.neighbors = list;
+          after.invalidate_pair_results();
+          const std::string at =
+              where + ", " + simd_level_name(level) + ", " + std::to_string(threads) + " thread(s)";
+          ASSERT_TRUE(sums.filled) << at;
+          expect_same_sums(sums, view_sums(after), at);
+          EXPECT_GT(sums.contacts, 3000u) << at;  // 4,096 spheres, about 5 contacts each
+          if (threads > 1) {  // it ran in parallel: the blocks past the first thread's share stored their terms
+            ASSERT_GT(cross.block_stress_terms.size(), 1u) << at;
+            std::uint64_t stored = 0;
+            for (const std::uint32_t c : cross.block_stress_terms) stored += c;
+            std::printf("  %s: %llu of %llu contacts' terms stored\n", at.c_str(),
+                        static_cast<unsigned long long>(stored), static_cast<unsigned long long>(sums.contacts));
+          }
         }
-      }
     }
 }
 
 // In the step loop: the sums a reader gets at each step are those of a fresh evaluation, at 1
 // and 2 threads; and keeping them changes nothing of the run (every array, bit for bit).
-TEST(KeptPairResults, AReaderAtEveryStepGetsTheFreshValuesAndTheRunIsUnchanged) {
+TEST(PassStressSums, AReaderAtEveryStepGetsTheFreshValuesAndTheRunIsUnchanged) {
   for (const Variant& v : kVariants)
     for (const int threads : {1, 2}) {
       Simulation kept = deforming_cell(v, threads), plain = deforming_cell(v, threads);
