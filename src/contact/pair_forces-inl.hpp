@@ -76,8 +76,8 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   const bool in_parallel = list.block_count() > 1 && n >= kParallelThreshold && team > 1;
   // The stress sums, when asked for. The blocks that one thread runs in order from the first
   // (all of them on one thread) add their pairs to the running sum, which is then the list-order
-  // sum so far (a local copy, kept in registers, per block); the others store their terms, added
-  // after the parallel part in block order.
+  // sum so far (a local copy, kept in registers, per block); the others store their terms, which
+  // the second thread adds in list order once every block is done (add_stored_blocks).
   if (stress_sums) *stress_sums = PairStressSums{};
   if (stress_sums && in_parallel) {
     deferred.stress_terms.resize(list.pair_count());
@@ -249,8 +249,8 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
         for (; claimed.fetch_add(1, std::memory_order_relaxed) < hi - lo; ++mine)
           pass(downwards ? hi - 1 - mine : lo + mine, batch, running);
         if (thread == 0) in_order = mine;
-        // The stored terms, once every block is done, by the second thread: the blocks after the
-        // first thread's are its own (its cache holds their terms), as at 2 threads all of them.
+        // The stored terms, once every block is done, by the second thread: at 2 threads these are
+        // all its own blocks (its cache holds their terms); at 3 or more it adds the others' too.
         if (stress_sums && threads_here > 1) {
 #pragma omp barrier
           if (thread == 1) add_stored_blocks();
@@ -282,7 +282,7 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   double slip_work = 0.0;
   for (std::size_t blk = 0; blk < blocks; ++blk) slip_work += block_slip_work[blk];
   if (stress_sums) {
-    if (!stored_added) add_stored_blocks();  // (a team of one)
+    if (!stored_added) add_stored_blocks();  // one thread: nothing was stored (or a team of one)
     stress_sums->filled = true;
   }
   return slip_work;

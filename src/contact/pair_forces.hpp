@@ -67,9 +67,8 @@ struct CrossPairForces {
 // `threads`: OpenMP threads of the block loop (Settings::threads; 0 = OpenMP default).
 // Returns the energy the Coulomb cap dissipated over the pairs (J; docs/physics.md §13.6), summed
 // in the same fixed order: the same for any thread count.
-// `stress_sums`,
-// when not null, receives the touching pairs' sums in list order, the contact view's bits, for
-// any thread count (and `filled` is set).
+// `stress_sums`, when not null, receives the touching pairs' sums in list order, the contact
+// view's bits, for any thread count (and `filled` is set).
 double accumulate_pair_forces(Particles& particles, const ContactPropertyTable& table, ContactLaw law, double shear_dt,
                               NeighborList& list, CrossPairForces& cross, int threads,
                               PairStressSums* stress_sums = nullptr);

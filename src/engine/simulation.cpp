@@ -190,11 +190,12 @@ void Simulation::invalidate_neighbors() {
 }
 
 void Simulation::compute_pair_forces() {
-  // A reader at every step: the pass sums the touching pairs while it resolves them.
+  // New forces: what was evaluated or summed for the old ones is stale. For a reader at every
+  // step the pass sums the touching pairs while it resolves them (and sets pair_stress_.filled).
+  invalidate_pair_results();
   friction_dissipation += accumulate_pair_forces(particles, pair_table_, settings.contact_law, settings.time_step,
                                                  neighbors, cross_pair_forces_, loop_threads(),
                                                  keep_pair_stress_sums ? &pair_stress_ : nullptr);
-  pair_results_valid_ = false;  // and pair_stress_.filled says whether the pass summed
 }
 
 void Simulation::compute_wall_forces() {

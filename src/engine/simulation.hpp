@@ -70,7 +70,7 @@ class Simulation {
 
   NeighborList neighbors;
   // Per-pair results (forces, overlaps, stiffnesses) of the current configuration, evaluated on
-  // first use after each force computation (see contact/pair_forces.hpp), or kept from it.
+  // first use after each force computation (see contact/pair_forces.hpp).
   const PairContactResults& pair_results() const;
   // Call after changing the tangential history or the particles from outside the step loop, so
   // that pair_results() is evaluated afresh.
@@ -81,8 +81,9 @@ class Simulation {
   const PairStressSums& pair_stress_sums() const;
   // For a reader of pair_stress_sums() at every step (the periodic cell's servo): each force
   // computation then sums them while it resolves the pairs, at any thread count, instead of a
-  // second evaluation of every contact. The values are the same either way. Not part of the model (no state file holds it). A change to the
-  // particles or the history from outside the step loop then needs invalidate_pair_results().
+  // second evaluation of every contact; the pass's sums and the view's are the same bits. Not
+  // part of the model (no state file holds it). A change to the particles or the history from
+  // outside the step loop then needs invalidate_pair_results().
   bool keep_pair_stress_sums = false;
 
   // Call after the model is set up or its materials/settings change.

@@ -76,6 +76,7 @@ struct LevelScope {
 // at every level: it fills the sums with the view's bits.
 TEST(PassStressSums, AreTheViewsBitsAtEveryLevelAndThreadCount) {
   LevelScope scope;
+  std::uint64_t stored_anywhere = 0;
   for (const Variant& v : kVariants)
     for (const bool pick_touching : {false, true}) {
       Simulation sim = deforming_cell(v, 1);
@@ -105,11 +106,15 @@ TEST(PassStressSums, AreTheViewsBitsAtEveryLevelAndThreadCount) {
             ASSERT_GT(cross.block_stress_terms.size(), 1u) << at;
             std::uint64_t stored = 0;
             for (const std::uint32_t c : cross.block_stress_terms) stored += c;
+            stored_anywhere += stored;
             std::printf("  %s: %llu of %llu contacts' terms stored\n", at.c_str(),
                         static_cast<unsigned long long>(stored), static_cast<unsigned long long>(sums.contacts));
           }
         }
     }
+  // Which blocks the first thread takes depends on timing, but over these 48 parallel calls the
+  // other threads stored terms (the stored path really ran).
+  EXPECT_GT(stored_anywhere, 0u);
 }
 
 // In the step loop: the sums a reader gets at each step are those of a fresh evaluation, at 1
@@ -135,4 +140,21 @@ TEST(PassStressSums, AReaderAtEveryStepGetsTheFreshValuesAndTheRunIsUnchanged) {
       std::printf("  %s: %zu contacts, %llu neighbour builds\n", where.c_str(), kept.contact_count(),
                   static_cast<unsigned long long>(kept.neighbors.build_count));
     }
+}
+
+// Without the flag the sums are the view's, summed on first use after each step: a reader gets
+// the current step's, never those of an earlier one.
+TEST(PassStressSums, WithoutTheFlagEachStepsSumsAreFresh) {
+  for (const int threads : {1, 2}) {
+    Simulation sim = deforming_cell(kVariants[0], threads);
+    sim.initialize();
+    for (int s = 0; s < 30; ++s) {
+      const PairStressSums read = sim.pair_stress_sums();
+      if (s % 10 == 0) expect_same_sums(read, view_sums(sim), "step " + std::to_string(s));
+      sim.advance();
+      const PairStressSums next = sim.pair_stress_sums();
+      // The cell deforms at every step: the stress changes.
+      EXPECT_NE(std::memcmp(read.force_branch, next.force_branch, sizeof read.force_branch), 0) << "step " << s;
+    }
+  }
 }
