@@ -77,7 +77,7 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   // The stress sums, when asked for. The blocks that one thread runs in order from the first
   // (all of them on one thread) add their pairs to the running sum, which is then the list-order
   // sum so far (a local copy, kept in registers, per block); the others store their terms, which
-  // the second thread adds in list order once every block is done (add_stored_blocks).
+  // the second thread adds in list order once every block is done.
   if (stress_sums) *stress_sums = PairStressSums{};
   if (stress_sums && in_parallel) {
     deferred.stress_terms.resize(list.pair_count());
@@ -85,7 +85,7 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   }
   PairStressTerm* __restrict stress_terms = deferred.stress_terms.data();
   std::uint32_t* __restrict block_stress_terms = deferred.block_stress_terms.data();
-  const bool store_terms = stress_sums != nullptr;  // where a block is not summed in order
+  const bool store_terms = stress_sums && in_parallel;  // where a block is not summed in order
 
   const std::uint32_t* __restrict block_first_cross = list.block_first_cross.data();
   const ContactPropertyTable* properties = &table;
@@ -222,13 +222,7 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   struct alignas(64) ClaimCounter {
     std::atomic<std::size_t> claimed{0};
   };
-  std::size_t in_order = 0;
-  bool stored_added = false;
-  auto add_stored_blocks = [&] {  // the stored blocks' terms, in list order after the first thread's
-    for (std::size_t blk = in_order; blk < blocks; ++blk)
-      add_stored_terms(stress_terms + row_start[blk * block], block_stress_terms[blk], *stress_sums);
-    stored_added = true;
-  };
+  std::size_t in_order = 0;  // the first thread's blocks (shared: the second thread reads it)
   auto run_blocks = [&](auto&& pass) {
     if (in_parallel) {
       std::vector<ClaimCounter> counters(static_cast<std::size_t>(team + 1) / 2);
@@ -251,15 +245,17 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
         if (thread == 0) in_order = mine;
         // The stored terms, once every block is done, by the second thread: at 2 threads these are
         // all its own blocks (its cache holds their terms); at 3 or more it adds the others' too.
+        // (A team of one ran every block in order and stored nothing.)
         if (stress_sums && threads_here > 1) {
 #pragma omp barrier
-          if (thread == 1) add_stored_blocks();
+          if (thread == 1)
+            for (std::size_t blk = in_order; blk < blocks; ++blk)
+              add_stored_terms(stress_terms + row_start[blk * block], block_stress_terms[blk], *stress_sums);
         }
       }
     } else {
       PairBatch batch;
       for (std::size_t blk = 0; blk < blocks; ++blk) pass(blk, batch, stress_sums);
-      in_order = blocks;
     }
   };
   if (select_touching_pairs) run_blocks(touching_block_pass);
@@ -281,10 +277,7 @@ double accumulate(Particles& particles, const ContactPropertyTable& table, const
   });
   double slip_work = 0.0;
   for (std::size_t blk = 0; blk < blocks; ++blk) slip_work += block_slip_work[blk];
-  if (stress_sums) {
-    if (!stored_added) add_stored_blocks();  // one thread: nothing was stored (or a team of one)
-    stress_sums->filled = true;
-  }
+  if (stress_sums) stress_sums->filled = true;  // every block's pairs are in them
   return slip_work;
 }
 
