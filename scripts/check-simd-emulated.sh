@@ -10,7 +10,7 @@
 # (baseline, avx2, avx512) and compare them bit for bit: SimdLevels.*, PassStressSums.* and
 # SimdOutputs.* by default. It checks correctness only: timings under an emulator mean nothing.
 # It takes tens of minutes (Bochs runs some tens of millions of instructions a second; the
-# default filter took 44 min on an AMD EPYC Zen 3: docs/performance.md, round fourteen).
+# default filter took 42 to 48 min on an AMD EPYC Zen 3: docs/performance.md, round fourteen).
 #
 # Needs root once, to install Debian 12's bochs, busybox-static, isolinux, xorriso and cpio.
 # The guest kernel is Debian 11's (5.10, downloaded with a private apt list, nothing installed):
@@ -21,6 +21,8 @@
 # values under Bochs, at every level, the baseline's SSE included (docs/performance.md, round
 # fourteen).
 # Everything is written under BUILD_DIR/simd-emulated/; the guest's console is serial.log there.
+# GRAINLAB_EMULATED_CPU picks another of Bochs' models with AVX-512 (`bochs -help cpu`: tigerlake,
+# corei7_icelake_u, corei3_cnl); GRAINLAB_EMULATION_TIMEOUT_S bounds the emulation (7200 s).
 # Exit status: that of grainlab_tests in the guest, or 2 when the guest did not get that far
 # (or did not see AVX-512).
 set -euo pipefail
@@ -39,6 +41,7 @@ packages=(bochs bochsbios vgabios busybox-static isolinux syslinux-common xorris
 missing=()
 for p in "${packages[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if ((${#missing[@]})); then
+  ((EUID == 0)) || { echo "error: ${missing[*]} not installed: run this once as root" >&2; exit 2; }
   echo "installing ${missing[*]}"
   DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}" >/dev/null
 fi
