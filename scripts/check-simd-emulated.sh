@@ -10,7 +10,8 @@
 # (baseline, avx2, avx512) and compare them bit for bit: SimdLevels.*, PassStressSums.* and
 # SimdOutputs.* by default. It checks correctness only: timings under an emulator mean nothing.
 # It takes tens of minutes (Bochs runs some tens of millions of instructions a second; the
-# default filter took 42 to 48 min on an AMD EPYC Zen 3: docs/performance.md, round fourteen).
+# default filter took 42 to 48 min on an AMD EPYC, family 25 (Zen 3), no AVX-512:
+# docs/performance.md, round fourteen).
 #
 # Needs root once, to install Debian 12's bochs, busybox-static, isolinux, xorriso and cpio.
 # The guest kernel is Debian 11's (5.10, downloaded with a private apt list, nothing installed):
@@ -74,7 +75,7 @@ cp "$work"/kernel/boot/vmlinuz-* "$work/iso/vmlinuz"
 root="$work/root"
 mkdir -p "$root"/{bin,proc,sys,dev,tmp,etc} "$root$build_dir"
 cp /bin/busybox "$root/bin/"
-for applet in sh mount poweroff grep tr cat echo sleep uname; do ln -s busybox "$root/bin/$applet"; done
+for applet in sh mount poweroff grep tr sleep uname; do ln -s busybox "$root/bin/$applet"; done
 cp "$build_dir/grainlab" "$build_dir/grainlab_tests" "$root$build_dir/"
 for library in $(ldd "$build_dir/grainlab_tests" "$build_dir/grainlab" | awk '/=>/{print $3} /ld-linux/{print $1}' | sort -u); do
   mkdir -p "$root$(dirname "$library")" && cp -L "$library" "$root$library"
