@@ -7,15 +7,14 @@
 #include <random>
 
 #include "io/packing.hpp"
+#include "support/files.hpp"
 
 using namespace grainlab;
 
 namespace {
 
 std::string temp_path(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "grainlab_packing_test";
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
+  return grainlab::test::temp_folder("grainlab-packing-tests") + "/" + name;
 }
 
 void write_text(const std::string& path, const std::string& text) { std::ofstream(path) << text; }

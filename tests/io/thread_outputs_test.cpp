@@ -13,8 +13,7 @@
 using grainlab::test::read_file;
 
 TEST(ThreadOutputs, OneAndTwoThreadsWriteIdenticalFiles) {
-  const auto dir = std::filesystem::temp_directory_path() / "grainlab-thread-outputs";
-  std::filesystem::create_directories(dir);
+  const std::filesystem::path dir = grainlab::test::temp_folder("grainlab-thread-outputs");
   std::string scene = R"([simulation]
 time_step = 2e-8
 steps = 600

@@ -1,19 +1,57 @@
 #pragma once
 // Temporary files for the tests that write inputs and read outputs.
+#include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <system_error>
+#include <vector>
 
 namespace grainlab::test {
 
+// The temporary folders this process made (temp_folder), removed when it ends if every test
+// passed; after a failure they are kept for a look, and named on the standard error. (ctest runs
+// each test in a process of its own, so without this every run would leave a folder per test.)
+class TempFolders {
+ public:
+  ~TempFolders() {
+    // UnitTest's instance is a function-local static made before any test ran, so it is still
+    // alive here (statics end in the reverse order of their making).
+    const bool failed = ::testing::UnitTest::GetInstance()->Failed();
+    for (const auto& dir : folders_) {
+      if (failed) {
+        std::fprintf(stderr, "a test failed: its files are kept in %s\n", dir.c_str());
+      } else {
+        std::error_code ignored;  // a folder already removed, or held open: nothing to report
+        std::filesystem::remove_all(dir, ignored);
+      }
+    }
+  }
+  void add(const std::filesystem::path& dir) {
+    if (std::find(folders_.begin(), folders_.end(), dir) == folders_.end()) folders_.push_back(dir);
+  }
+
+ private:
+  std::vector<std::filesystem::path> folders_;
+};
+
+inline TempFolders& temp_folders() {
+  static TempFolders folders;
+  return folders;
+}
+
 // A folder under the system's temporary directory, created if needed, of this process: ctest
-// runs tests in parallel processes, and no two may share files.
+// runs tests in parallel processes, and no two may share files. Removed at the process's end
+// (TempFolders).
 inline std::string temp_folder(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
+  temp_folders().add(dir);
   return dir.string();
 }
 
