@@ -20,8 +20,9 @@ namespace grainlab::test {
 class TempFolders {
  public:
   ~TempFolders() {
-    // UnitTest's instance is a function-local static made before any test ran, so it is still
-    // alive here (statics end in the reverse order of their making).
+    if (::getpid() != owner_) return;  // a forked child (a death test) leaves its parent's folders alone
+    // UnitTest's instance is a function-local static made before this one (temp_folders), so it
+    // is still alive here: statics end in the reverse order of their making.
     const bool failed = ::testing::UnitTest::GetInstance()->Failed();
     for (const auto& dir : folders_) {
       if (failed) {
@@ -38,9 +39,11 @@ class TempFolders {
 
  private:
   std::vector<std::filesystem::path> folders_;
+  pid_t owner_ = ::getpid();
 };
 
 inline TempFolders& temp_folders() {
+  ::testing::UnitTest::GetInstance();  // made first, so that it outlives the list even at static initialisation
   static TempFolders folders;
   return folders;
 }
