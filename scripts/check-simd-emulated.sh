@@ -137,8 +137,10 @@ echo "emulation ended after $(( $(date +%s) - start )) s"
 serial="$work/serial.log"
 [[ -f "$serial" ]] || { echo "error: the guest wrote nothing (see $work/bochs.log)" >&2; exit 2; }
 grep -E "^=== guest|model name|tests? from|PASSED|FAILED|OK \]|level|against" "$serial" || true
-grep -q "^=== guest flags:.*avx512f .*avx512dq .*avx512cd .*avx512bw .*avx512vl" "$serial" ||
-  { echo "error: the guest does not run AVX-512 (see $serial)" >&2; exit 2; }
+guest_flags=$(sed -n 's/^=== guest flags: //p' "$serial")
+for flag in avx512f avx512dq avx512cd avx512bw avx512vl; do
+  grep -qw "$flag" <<<"$guest_flags" || { echo "error: the guest does not run AVX-512 ($flag missing; see $serial)" >&2; exit 2; }
+done
 status=$(sed -n 's/^=== grainlab_tests exit \([0-9]*\).*/\1/p' "$serial")
 [[ -n "$status" ]] || { echo "error: grainlab_tests did not finish in the guest (see $serial)" >&2; exit 2; }
 exit "$status"

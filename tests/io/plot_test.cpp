@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "support/files.hpp"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -148,8 +150,8 @@ void write_summary(const fs::path& dir, const SyntheticRun& run, const std::stri
   write_file(dir / "summary.json", summary.dump(2));
 }
 
-// Per process, so that concurrent test runs do not share files; removed when a test passes.
-fs::path test_root() { return fs::temp_directory_path() / fmt::format("grainlab-plot-tests-{}", getpid()); }
+// Per process, so that concurrent test runs do not share files (temp_folder).
+fs::path test_root() { return grainlab::test::temp_folder("grainlab-plot-tests"); }
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path dir = test_root() / name;
@@ -195,9 +197,6 @@ void expect_values(const json& plotted, const std::vector<double>& expected, con
 class PlotTest : public ::testing::Test {
  protected:
   void SetUp() override { unsetenv("GRAINLAB_PLOT_SCRIPT"); }  // the script of this source tree
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(test_root());
-  }
 };
 
 TEST_F(PlotTest, TwoRunsPlotTheirSeriesMarkersAndInstabilityLine) {

@@ -14,19 +14,15 @@ namespace grainlab::test {
 
 inline const std::string kGrainlab = GRAINLAB_BINARY;
 
-// The consolidated state of the tiny specimen (prepared on the first call, in a folder of this
-// process, removed when it exits: tests may run in parallel processes).
+// The consolidated state of the tiny specimen (prepared on the first call, in a temp_folder of
+// this process: tests may run in parallel processes).
 inline const std::string& tiny_consolidated_state() {
   struct Prepared {
     std::string folder, state;
-    Prepared() : folder(temp_folder("grainlab-tiny-specimen-" + std::to_string(::getpid()))) {
+    Prepared() : folder(temp_folder("grainlab-tiny-specimen")) {
       write_file(folder, "prep.toml", kTinySpecimen);
       shell(kGrainlab + " run " + folder + "/prep.toml -o " + folder + "/prep > " + folder + "/prep.log 2>&1");
       state = folder + "/prep/consolidated.state";
-    }
-    ~Prepared() {
-      std::error_code ec;
-      std::filesystem::remove_all(folder, ec);
     }
   };
   static const Prepared prepared;
